@@ -1,0 +1,6 @@
+file(GLOB ML_APP_SOURCES CONFIGURE_DEPENDS *.cpp)
+if(ML_APP_SOURCES AND TARGET ml_render)
+  add_executable(manylights ${ML_APP_SOURCES})
+  target_compile_options(manylights PRIVATE ${ML_WARNINGS})
+  target_link_libraries(manylights PRIVATE ml_render)
+endif()

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests: CPU only, closed forms, parsing and error paths.
+file(GLOB ML_UNIT_TEST_SOURCES CONFIGURE_DEPENDS unit/*.cpp)
+if(ML_UNIT_TEST_SOURCES)
+add_executable(ml_unit_tests ${ML_UNIT_TEST_SOURCES})
+target_compile_options(ml_unit_tests PRIVATE ${ML_WARNINGS})
+target_link_libraries(ml_unit_tests PRIVATE ml_scene ml_image GTest::gtest_main)
+target_compile_definitions(ml_unit_tests PRIVATE
+  ML_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ML_ASSETS_DIR="${CMAKE_SOURCE_DIR}/../shared/assets")
+gtest_discover_tests(ml_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
+
+# GPU tests: small GPU-vs-CPU checks of each pass on a headless context (GL debug output on, errors fail).
+file(GLOB ML_GPU_TEST_SOURCES CONFIGURE_DEPENDS gpu/*.cpp)
+if(ML_GPU_TEST_SOURCES AND TARGET ml_render)
+  add_executable(ml_gpu_tests ${ML_GPU_TEST_SOURCES})
+  target_compile_options(ml_gpu_tests PRIVATE ${ML_WARNINGS})
+  target_link_libraries(ml_gpu_tests PRIVATE ml_render GTest::gtest_main)
+  target_compile_definitions(ml_gpu_tests PRIVATE
+    ML_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ML_ASSETS_DIR="${CMAKE_SOURCE_DIR}/../shared/assets")
+  gtest_discover_tests(ml_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
+endif()
+
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake")
+  include("${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake")
+endif()
