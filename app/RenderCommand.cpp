@@ -1,0 +1,102 @@
+#include <sstream>
+
+#include "Commands.h"
+#include "Common.h"
+#include "core/Error.h"
+#include "core/Log.h"
+#include "render/BuiltinProperties.h"
+#include "scene/SceneLoader.h"
+
+namespace ml::app {
+
+namespace {
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream s(text);
+  for (std::string item; std::getline(s, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+}  // namespace
+
+int renderCommand(int argc, char** argv) {
+  Args args(argc, argv, 2);
+  std::string scenePath;
+  std::vector<std::filesystem::path> outputs;
+  std::optional<std::filesystem::path> statsPath;
+  std::vector<std::string> layers;
+  Settings overrides(builtinProperties());
+  GlContextOptions glOptions;
+  int timedFrames = 1;
+  while (!args.done()) {
+    const std::string a = args.next();
+    if (a == "-o" || a == "--output") outputs.emplace_back(args.value(a));
+    else if (a == "--size") {
+      const glm::ivec2 s = parseSize(args.value(a), "--size");
+      overrides.set("render.size", nlohmann::json::array({s.x, s.y}), "--size");
+    } else if (a == "--set") overrides.setFromString(args.value(a));
+    else if (a == "--stats") statsPath = args.value(a);
+    else if (a == "--layers") layers = splitList(args.value(a));
+    else if (a == "--frames") timedFrames = args.intValue(a, 1, 100000);
+    else if (a == "--gl") glOptions.backend = parseGlBackend(args.value(a));
+    else if (a == "--quiet") setLogLevel(LogLevel::Warning);
+    else if (!a.empty() && a[0] == '-') throw InputError("command line", "", "unknown option " + a);
+    else if (scenePath.empty()) scenePath = a;
+    else throw InputError("command line", "", "unexpected argument \"" + a + "\"");
+  }
+  if (scenePath.empty()) throw InputError("command line", "", "render needs a SCENE.json");
+  if (outputs.empty()) throw InputError("command line", "", "render needs -o OUT.exr or -o OUT.png");
+  for (const auto& o : outputs) {
+    const std::string ext = o.extension().string();
+    if (ext != ".exr" && ext != ".png")
+      throw InputError(o.string(), "", "unknown output type (expected .exr or .png)");
+  }
+  for (const auto& l : layers) {
+    const auto& known = Renderer::layerNames();
+    if (std::find(known.begin(), known.end(), l) == known.end())
+      throw InputError("--layers", "", "unknown layer \"" + l + "\"");
+  }
+
+  const Scene scene = loadScene(scenePath, builtinProperties());
+  Settings settings = scene.render;
+  settings.merge(overrides);
+
+  auto context = createHeadlessContext(glOptions);
+  Renderer renderer(scene, settings);
+  std::vector<FrameTimings> frames;
+  // One warm-up frame when timing several (shader compilation and first-touch allocations happen there).
+  const int total = timedFrames > 1 ? timedFrames + 1 : 1;
+  for (int i = 0; i < total; ++i) {
+    FrameTimings t = renderer.render(scene.camera, 0, 0.0);
+    if (total == 1 || i > 0) frames.push_back(t);
+  }
+  const FrameTimings timing = medianTimings(frames);
+  for (const auto& o : outputs) {
+    writeImageOutput(o, renderer, layers);
+    logInfo("wrote ", o.string());
+  }
+  if (statsPath) {
+    writeJsonFile(*statsPath, statsJson(scene, renderer, *context, timing, int(frames.size())));
+    logInfo("wrote ", statsPath->string());
+  }
+  return kExitOk;
+}
+
+int settingsCommand(int, char**) {
+  for (const auto& [key, spec] : builtinProperties().all()) {
+    static const char* kTypes[] = {"bool", "int", "float", "enum", "int2"};
+    std::string range;
+    if (spec.type == PropertyType::Int || spec.type == PropertyType::Float || spec.type == PropertyType::Int2) {
+      std::ostringstream r;
+      r << "[" << spec.minValue << ", " << spec.maxValue << "]";
+      range = r.str();
+    } else if (spec.type == PropertyType::Enum) {
+      for (const auto& c : spec.choices) range += (range.empty() ? "" : " | ") + c;
+    }
+    std::printf("%-32s %-5s default %-18s %-28s %-7s %s\n", key.c_str(), kTypes[int(spec.type)],
+                spec.defaultValue.dump().c_str(), range.c_str(), spec.unit.c_str(), spec.help.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace ml::app

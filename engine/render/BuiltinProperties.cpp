@@ -1,0 +1,31 @@
+#include "render/BuiltinProperties.h"
+
+#include "passes/composite/CompositePass.h"
+#include "passes/direct/DirectPass.h"
+#include "passes/gbuffer/GBufferPass.h"
+#include "passes/light_shadow/LightShadowPass.h"
+#include "passes/tonemap/TonemapPass.h"
+
+namespace ml {
+
+namespace {
+PropertyRegistry makeRegistry() {
+  PropertyRegistry r;
+  r.addInt2("render.size", {512, 512}, 1, 16384, "pixels", "output width and height");
+  r.addInt("render.seed", 1, 0, 2147483647, "", "seed of every random choice in a frame (deterministic)");
+  r.addEnum("output.exr_pixel_type", "half", {"half", "float"}, "EXR channel type");
+  GBufferPass::registerSettings(r);
+  LightShadowPass::registerSettings(r);
+  DirectPass::registerSettings(r);
+  CompositePass::registerSettings(r);
+  TonemapPass::registerSettings(r);
+  return r;
+}
+}  // namespace
+
+const PropertyRegistry& builtinProperties() {
+  static const PropertyRegistry registry = makeRegistry();
+  return registry;
+}
+
+}  // namespace ml

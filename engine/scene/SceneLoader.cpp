@@ -1,0 +1,244 @@
+#include "scene/SceneLoader.h"
+
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "core/Error.h"
+#include "core/JsonReader.h"
+#include "core/Log.h"
+#include "scene/GltfLoader.h"
+#include "scene/Shapes.h"
+
+namespace ml {
+
+namespace {
+
+constexpr int kSceneFormatVersion = 1;
+// Spot shadow maps are perspective projections: beyond ~85 degrees half-angle the frustum degenerates.
+constexpr double kMaxCutoffDeg = 85.0;
+constexpr int kMaxSphereSubdivisions = 7;  // 20 * 4^7 = 327,680 triangles
+constexpr int kDefaultSphereSubdivisions = 4;
+// Below this sine of the angle between up and the view direction, the camera basis is undefined.
+constexpr float kMinUpSine = 1e-4f;
+
+std::string formatNumber(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+glm::vec3 positiveVec3(const JsonReader& r) {
+  const glm::vec3 v = r.asVec3();
+  for (size_t k = 0; k < 3; ++k) r.at(k).asPositive();
+  return v;
+}
+
+glm::mat4 parseTransform(const JsonReader& t) {
+  t.allowOnlyKeys({"translate", "rotate_deg", "scale"});
+  const glm::vec3 translate = t.vec3("translate", glm::vec3(0.0f));
+  glm::vec3 axis(0.0f, 1.0f, 0.0f);
+  float angle = 0.0f;
+  if (auto r = t.find("rotate_deg")) {
+    const glm::vec4 v = r->asVec4();
+    axis = glm::vec3(v);
+    angle = v.w;
+    if (!(glm::length(axis) > 0.0f)) r->fail("rotation axis (the first 3 numbers) must not be zero");
+  }
+  glm::vec3 scale(1.0f);
+  if (auto s = t.find("scale")) {
+    if (s->isNumber()) scale = glm::vec3(float(s->asPositive()));
+    else if (s->isArray() && s->json().size() == 3) scale = positiveVec3(*s);
+    else s->fail("expected a positive number or 3 positive numbers");
+  }
+  return composeTransform(translate, axis, angle, scale);
+}
+
+class SceneParser {
+ public:
+  SceneParser(const std::filesystem::path& file, Scene& scene) : mFile(file), mFileName(file.string()), mScene(scene) {}
+
+  void parse(const Json& json) {
+    const JsonReader root(json, mFileName);
+    root.allowOnlyKeys({"version", "camera", "materials", "objects", "lights", "render"});
+    if (auto v = root.find("version")) {
+      const int version = v->asInt(-1000000, 1000000);
+      if (version != kSceneFormatVersion)
+        v->fail("unsupported scene format version " + std::to_string(version) + " (this program reads version " +
+                std::to_string(kSceneFormatVersion) + ")");
+    }
+    parseCamera(root.at("camera"));
+    if (auto m = root.find("materials")) parseMaterials(*m);
+    const JsonReader objects = root.at("objects");
+    for (size_t i = 0; i < objects.size(); ++i) parseObject(objects.at(i), i);
+    if (objects.size() == 0) logWarning(mFileName, ": /objects: the scene has no objects");
+    if (auto l = root.find("lights")) {
+      for (size_t i = 0; i < l->size(); ++i) parseLight(l->at(i), i);
+    }
+    if (auto r = root.find("render")) mScene.render.setFromJson(r->json(), mFileName, r->path(), "render");
+  }
+
+ private:
+  void parseCamera(const JsonReader& c) {
+    c.allowOnlyKeys({"position", "target", "up", "fov_y_deg"});
+    Camera& cam = mScene.camera;
+    cam.position = c.at("position").asVec3();
+    cam.target = c.at("target").asVec3();
+    const JsonReader up = c.at("up");
+    cam.up = up.asVec3();
+    const JsonReader fov = c.at("fov_y_deg");
+    const double f = fov.asNumber();
+    if (!(f > 0.0 && f < 180.0)) fov.fail("field of view must be in (0, 180) degrees, got " + formatNumber(f));
+    cam.fovYDeg = float(f);
+    const glm::vec3 view = cam.target - cam.position;
+    if (!(glm::length(view) > 0.0f)) c.at("target").fail("camera target must differ from its position");
+    if (!(glm::length(cam.up) > 0.0f)) up.fail("up vector must not be zero");
+    cam.up = glm::normalize(cam.up);
+    if (glm::length(glm::cross(glm::normalize(view), cam.up)) < kMinUpSine)
+      up.fail("up vector must not be parallel to the view direction");
+  }
+
+  void parseMaterials(const JsonReader& mats) {
+    mats.requireObject();
+    for (const std::string& name : mats.keys()) {  // nlohmann's object is a std::map: name order
+      const JsonReader m = mats.at(name);
+      m.allowOnlyKeys({"albedo", "emission"});
+      Material mat;
+      mat.name = name;
+      const JsonReader albedo = m.at("albedo");
+      mat.albedo = albedo.asVec3();
+      for (size_t k = 0; k < 3; ++k) albedo.at(k).asNumber(0.0, 1.0);
+      if (auto e = m.find("emission")) {
+        mat.emission = e->asVec3();
+        for (size_t k = 0; k < 3; ++k) {
+          if (mat.emission[int(k)] < 0.0f) e->at(k).fail("emission must be >= 0");
+        }
+      }
+      mMaterialIndex[name] = int(mScene.materials.size());
+      mScene.materials.push_back(mat);
+    }
+  }
+
+  int materialRef(const JsonReader& r) const {
+    const std::string name = r.asString();
+    auto it = mMaterialIndex.find(name);
+    if (it == mMaterialIndex.end()) {
+      std::string known;
+      for (const auto& [k, v] : mMaterialIndex) known += (known.empty() ? "" : ", ") + k;
+      r.fail("unknown material \"" + name + "\" (defined: " + (known.empty() ? "none" : known) + ")");
+    }
+    return it->second;
+  }
+
+  void parseObject(const JsonReader& o, size_t index) {
+    o.requireObject();
+    const std::string type = o.at("type").asEnum({"quad", "box", "sphere", "gltf"});
+    const std::vector<std::string> common = {"type", "material", "transform", "name"};
+    auto allow = [&](std::initializer_list<const char*> extra) {
+      std::vector<std::string> keys = common;
+      keys.insert(keys.end(), extra.begin(), extra.end());
+      o.allowOnlyKeys(keys);
+    };
+    if (type == "quad") allow({"size"});
+    else if (type == "box") allow({"size"});
+    else if (type == "sphere") allow({"radius", "subdivisions", "inward"});
+    else allow({"file"});
+
+    const std::string name = o.string("name", "objects/" + std::to_string(index));
+    glm::mat4 transform(1.0f);
+    if (auto t = o.find("transform")) transform = parseTransform(*t);
+
+    if (type == "gltf") {
+      GltfLoadOptions options;
+      options.transform = transform;
+      options.namePrefix = name;
+      if (auto m = o.find("material")) options.materialOverride = materialRef(*m);
+      const JsonReader f = o.at("file");
+      const std::filesystem::path gltfFile = mFile.parent_path() / f.asString();
+      if (!std::filesystem::is_regular_file(gltfFile)) f.fail("glTF file not found: " + gltfFile.string());
+      try {
+        loadGltf(gltfFile, options, mScene);
+      } catch (const InputError& e) {
+        f.fail(e.what());
+      }
+      return;
+    }
+
+    const int material = materialRef(o.at("material"));
+    Mesh mesh;
+    if (type == "quad") {
+      const JsonReader s = o.at("size");
+      const glm::vec2 size = s.asVec2();
+      for (size_t k = 0; k < 2; ++k) s.at(k).asPositive();
+      mesh = makeQuad(size);
+    } else if (type == "box") {
+      mesh = makeBox(positiveVec3(o.at("size")));
+    } else {
+      const float radius = float(o.at("radius").asPositive());
+      int subdivisions = kDefaultSphereSubdivisions;
+      if (auto s = o.find("subdivisions")) subdivisions = s->asInt(0, kMaxSphereSubdivisions);
+      mesh = makeIcosphere(radius, subdivisions, o.boolean("inward", false));
+    }
+    mesh.name = name;
+    mesh.material = material;
+    transformMesh(mesh, transform);
+    mScene.meshes.push_back(std::move(mesh));
+  }
+
+  void parseLight(const JsonReader& l, size_t index) {
+    l.allowOnlyKeys(
+        {"type", "name", "position", "direction", "target", "intensity", "cutoff_angle_deg", "beam_width_deg"});
+    l.at("type").asEnum({"spot"});
+    SpotLight light;
+    light.name = l.string("name", "lights/" + std::to_string(index));
+    light.position = l.at("position").asVec3();
+    const auto direction = l.find("direction");
+    const auto target = l.find("target");
+    if (direction && target) l.fail("give either \"direction\" or \"target\", not both");
+    if (!direction && !target) l.fail("missing \"direction\" or \"target\"");
+    if (direction) {
+      const glm::vec3 d = direction->asVec3();
+      if (!(glm::length(d) > 0.0f)) direction->fail("direction must not be zero");
+      light.direction = glm::normalize(d);
+    } else {
+      const glm::vec3 d = target->asVec3() - light.position;
+      if (!(glm::length(d) > 0.0f)) target->fail("target must differ from the light's position");
+      light.direction = glm::normalize(d);
+    }
+    const JsonReader intensity = l.at("intensity");
+    light.intensity = intensity.asVec3();
+    for (size_t k = 0; k < 3; ++k) {
+      if (light.intensity[int(k)] < 0.0f) intensity.at(k).fail("intensity must be >= 0");
+    }
+    const JsonReader cutoff = l.at("cutoff_angle_deg");
+    const double c = cutoff.asNumber();
+    if (!(c > 0.0 && c <= kMaxCutoffDeg))
+      cutoff.fail("cutoff angle must be in (0, " + formatNumber(kMaxCutoffDeg) +
+                  "] degrees (spot shadow maps are perspective), got " + formatNumber(c));
+    const JsonReader beam = l.at("beam_width_deg");
+    const double b = beam.asNumber();
+    if (!(b >= 0.0 && b <= c))
+      beam.fail("beam width must be in [0, cutoff_angle_deg = " + formatNumber(c) + "] degrees, got " +
+                formatNumber(b));
+    light.cutoffAngleDeg = float(c);
+    light.beamWidthDeg = float(b);
+    mScene.lights.push_back(light);
+  }
+
+  std::filesystem::path mFile;
+  std::string mFileName;
+  Scene& mScene;
+  std::map<std::string, int> mMaterialIndex;
+};
+
+}  // namespace
+
+Scene loadScene(const std::filesystem::path& file, const PropertyRegistry& registry) {
+  Scene scene(registry);
+  scene.file = file;
+  const Json json = readJsonFile(file);
+  SceneParser(file, scene).parse(json);
+  return scene;
+}
+
+}  // namespace ml

@@ -1,0 +1,3 @@
+#pragma once
+const float ML_PI = 3.14159265358979323846;
+const float ML_INV_PI = 0.31830988618379067154;

@@ -1,0 +1,19 @@
+#pragma once
+// Spot light falloff (DESIGN.md §3), the GPU twin of engine/scene/SpotFalloff.h:
+// 1 inside the beam width, linear in angle to 0 at the cutoff, 0 outside (as Mitsuba 3's `spot`).
+#include "shared/Lights.h"
+
+layout(std140, binding = ML_BINDING_SPOT_LIGHTS) uniform SpotLightBlock {
+  SpotLightGpu uSpotLights[ML_MAX_SPOT_LIGHTS];
+  ivec4 uSpotLightCount;
+};
+
+float spotFalloff(SpotLightGpu light, vec3 towardsPoint) {
+  float cosAngle = dot(towardsPoint, light.directionCosBeam.xyz);
+  if (cosAngle <= light.positionCosCutoff.w) return 0.0;
+  if (cosAngle >= light.directionCosBeam.w) return 1.0;
+  float angle = acos(clamp(cosAngle, -1.0, 1.0));
+  float cutoff = light.intensityCutoff.w;
+  float beam = light.beamNearFar.x;
+  return clamp((cutoff - angle) / max(cutoff - beam, 1e-6), 0.0, 1.0);
+}

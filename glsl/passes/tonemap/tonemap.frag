@@ -1,0 +1,38 @@
+#version 450 core
+// HDR -> display. Radiance-like sources go through the OpenColorIO display function injected before this file
+// (ocioDisplay, generated from the in-code config); normals and depths are shown as false colour.
+#include "shared/Bindings.h"
+
+#define ML_TONEMAP_RADIANCE 0
+#define ML_TONEMAP_NORMAL 1
+#define ML_TONEMAP_DEPTH 2
+#define ML_TONEMAP_LIGHT_DISTANCE 3
+
+layout(location = 0) in vec2 vUv;
+layout(binding = ML_UNIT_SOURCE) uniform sampler2D uSource;
+layout(binding = ML_UNIT_SOURCE_2) uniform sampler2DArray uSourceArray;
+uniform int uMode;
+uniform float uExposureScale;  // 2^EV
+uniform float uDepthScale;     // 1 / (the distance shown as white), 1/m
+layout(location = 0) out vec4 oDisplay;
+
+vec3 finite(vec3 v) { return vec3(isnan(v.x) || isinf(v.x) ? 0.0 : v.x, isnan(v.y) || isinf(v.y) ? 0.0 : v.y,
+                                  isnan(v.z) || isinf(v.z) ? 0.0 : v.z); }
+
+void main() {
+  if (uMode == ML_TONEMAP_LIGHT_DISTANCE) {
+    float d = texture(uSourceArray, vec3(vUv, 0.0)).r;
+    oDisplay = vec4(vec3(clamp(d * uDepthScale, 0.0, 1.0)), 1.0);
+    return;
+  }
+  vec4 v = texelFetch(uSource, ivec2(gl_FragCoord.xy), 0);
+  vec3 rgb;
+  if (uMode == ML_TONEMAP_NORMAL) {
+    rgb = any(notEqual(v.xyz, vec3(0.0))) ? v.xyz * 0.5 + 0.5 : vec3(0.0);
+  } else if (uMode == ML_TONEMAP_DEPTH) {
+    rgb = vec3(clamp(v.r * uDepthScale, 0.0, 1.0));
+  } else {
+    rgb = ocioDisplay(vec4(max(finite(v.rgb) * uExposureScale, vec3(0.0)), 1.0)).rgb;
+  }
+  oDisplay = vec4(clamp(finite(rgb), 0.0, 1.0), 1.0);
+}

@@ -1,0 +1,12 @@
+#pragma once
+// Texture units used by the passes' shaders; one place so that no two inputs collide.
+#define ML_UNIT_GBUFFER_POSITION 0
+#define ML_UNIT_GBUFFER_NORMAL 1
+#define ML_UNIT_GBUFFER_ALBEDO 2
+#define ML_UNIT_GBUFFER_EMISSION 3
+#define ML_UNIT_SHADOW_DISTANCE 4
+#define ML_UNIT_ALBEDO_TEXTURE 5
+#define ML_UNIT_SOURCE 6
+#define ML_UNIT_SOURCE_2 7
+#define ML_UNIT_COMPOSITE_FIRST 8  // 8..11: composite inputs
+#define ML_UNIT_OCIO_FIRST 12      // 12..: OpenColorIO LUTs

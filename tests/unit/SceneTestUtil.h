@@ -1,0 +1,71 @@
+#pragma once
+// Helpers shared by the scene unit tests.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "core/Properties.h"
+#include "scene/Scene.h"
+
+namespace ml::test {
+
+// The settings the scene tests need: a render-group Int2 and a pass group with an Int and a Float.
+inline const PropertyRegistry& sceneTestRegistry() {
+  static const PropertyRegistry registry = [] {
+    PropertyRegistry r;
+    r.addInt2("render.size", {512, 512}, 1, 16384, "px", "output size");
+    r.addInt("direct.pcf_radius", 1, 0, 8, "texels", "PCF kernel radius");
+    r.addFloat("direct.shadow_bias", 0.002, 0.0, 0.1, "m", "shadow map depth bias");
+    return r;
+  }();
+  return registry;
+}
+
+// A fresh directory under the system temp dir, removed when the object goes away.
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    mPath = std::filesystem::temp_directory_path() / ("ml_scene_test_" + std::to_string(rd()) + std::to_string(rd()));
+    std::filesystem::create_directories(mPath);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(mPath, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return mPath; }
+  std::filesystem::path write(const std::string& name, const std::string& text) const {
+    const auto p = mPath / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+
+ private:
+  std::filesystem::path mPath;
+};
+
+// Every triangle of `mesh` is counter-clockwise around its vertex normals (edge cross product . normal > 0) unless it
+// has zero area; every normal is unit length.
+inline void expectConsistentWinding(const Mesh& mesh) {
+  ASSERT_EQ(mesh.positions.size(), mesh.normals.size()) << mesh.name;
+  ASSERT_EQ(mesh.positions.size(), mesh.uvs.size()) << mesh.name;
+  ASSERT_EQ(mesh.indices.size() % 3, 0u) << mesh.name;
+  for (const auto& n : mesh.normals) ASSERT_NEAR(glm::length(n), 1.0f, 1e-4f) << mesh.name;
+  for (size_t t = 0; t < mesh.indices.size(); t += 3) {
+    const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+    ASSERT_LT(std::max({a, b, c}), mesh.positions.size()) << mesh.name;
+    const glm::vec3 cr = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
+    if (glm::length(cr) < 1e-12f) continue;  // zero area: no orientation to check
+    const glm::vec3 n = mesh.normals[a] + mesh.normals[b] + mesh.normals[c];
+    EXPECT_GT(glm::dot(cr, n), 0.0f) << mesh.name << " triangle " << t / 3;
+  }
+}
+
+}  // namespace ml::test
