@@ -6,7 +6,7 @@ file(GLOB ML_UNIT_TEST_SOURCES CONFIGURE_DEPENDS unit/*.cpp)
 if(ML_UNIT_TEST_SOURCES)
 add_executable(ml_unit_tests ${ML_UNIT_TEST_SOURCES})
 target_compile_options(ml_unit_tests PRIVATE ${ML_WARNINGS})
-target_link_libraries(ml_unit_tests PRIVATE ml_scene ml_image GTest::gtest_main)
+target_link_libraries(ml_unit_tests PRIVATE ml_render GTest::gtest_main)
 target_compile_definitions(ml_unit_tests PRIVATE
   ML_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ML_ASSETS_DIR="${CMAKE_SOURCE_DIR}/../shared/assets")
 gtest_discover_tests(ml_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -1,14 +1,14 @@
 #include "scene/GltfLoader.h"
 
+#include <tiny_gltf.h>  // Debian's libtinygltf is a shared library: no TINYGLTF_IMPLEMENTATION here.
+
 #include <algorithm>
 #include <cctype>
 #include <cstring>
 #include <exception>
-
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
-#include <tiny_gltf.h>  // Debian's libtinygltf is a shared library: no TINYGLTF_IMPLEMENTATION here.
 
 #include "core/Error.h"
 #include "core/Log.h"
@@ -18,8 +18,8 @@ namespace ml {
 
 namespace {
 
-// glTF's default material is white (albedo 1); we use Scene's Material default of 0.8 so that a closed scene of
-// unassigned geometry does not keep all of its energy bounce after bounce.
+// glTF's default material is white (albedo 1); we use Scene's Material default of 0.8 so that a closed scene
+// of unassigned geometry does not keep all of its energy bounce after bounce.
 constexpr float kDefaultAlbedo = 0.8f;
 // Node hierarchies deeper than this are treated as malformed (cycles are caught separately).
 constexpr int kMaxNodeDepth = 256;
@@ -30,14 +30,19 @@ class GltfReader {
  public:
   GltfReader(const std::filesystem::path& file, const tinygltf::Model& model, const GltfLoadOptions& options,
              Scene& scene)
-      : mFile(file.string()), mModel(model), mOptions(options), mScene(scene),
-        mMaterialMap(model.materials.size(), -1), mImageMap(model.images.size(), -2),
+      : mFile(file.string()),
+        mModel(model),
+        mOptions(options),
+        mScene(scene),
+        mMaterialMap(model.materials.size(), -1),
+        mImageMap(model.images.size(), -2),
         mOnPath(model.nodes.size(), false) {}
 
   void run() {
     std::vector<int> roots;
     int sceneIndex = mModel.defaultScene;
-    if (sceneIndex >= int(mModel.scenes.size())) fail("default scene " + std::to_string(sceneIndex) + " out of range");
+    if (sceneIndex >= int(mModel.scenes.size()))
+      fail("default scene " + std::to_string(sceneIndex) + " out of range");
     if (sceneIndex < 0 && !mModel.scenes.empty()) sceneIndex = 0;
     if (sceneIndex >= 0) {
       roots = mModel.scenes[size_t(sceneIndex)].nodes;
@@ -65,7 +70,8 @@ class GltfReader {
     const tinygltf::Node& node = mModel.nodes[size_t(nodeIndex)];
     const glm::mat4 world = parent * localMatrix(node, nodeIndex);
     if (node.mesh >= 0) {
-      if (size_t(node.mesh) >= mModel.meshes.size()) fail("mesh " + std::to_string(node.mesh) + " out of range");
+      if (size_t(node.mesh) >= mModel.meshes.size())
+        fail("mesh " + std::to_string(node.mesh) + " out of range");
       const tinygltf::Mesh& mesh = mModel.meshes[size_t(node.mesh)];
       for (size_t p = 0; p < mesh.primitives.size(); ++p) addPrimitive(mesh, node.mesh, p, world);
     }
@@ -76,7 +82,8 @@ class GltfReader {
   glm::mat4 localMatrix(const tinygltf::Node& node, int nodeIndex) const {
     if (node.matrix.size() == 16) {
       glm::mat4 m;
-      for (int i = 0; i < 16; ++i) glm::value_ptr(m)[i] = float(node.matrix[size_t(i)]);  // column-major, as glm
+      for (int i = 0; i < 16; ++i)
+        glm::value_ptr(m)[i] = float(node.matrix[size_t(i)]);  // column-major, as glm
       return m;
     }
     if (!node.matrix.empty()) fail("node " + std::to_string(nodeIndex) + ": matrix must have 16 numbers");
@@ -85,7 +92,8 @@ class GltfReader {
       m = glm::translate(m, glm::vec3(node.translation[0], node.translation[1], node.translation[2]));
     if (node.rotation.size() == 4) {
       // glTF stores (x, y, z, w); glm::quat's constructor takes (w, x, y, z).
-      glm::quat q(float(node.rotation[3]), float(node.rotation[0]), float(node.rotation[1]), float(node.rotation[2]));
+      glm::quat q(float(node.rotation[3]), float(node.rotation[0]), float(node.rotation[1]),
+                  float(node.rotation[2]));
       const float len = glm::length(q);
       if (len > 0.0f) m = m * glm::mat4_cast(q / len);
     }
@@ -93,15 +101,19 @@ class GltfReader {
     return m;
   }
 
-  // Reads accessor `index` as `components` floats per element (normalised integers are mapped to [0,1]/[-1,1]).
+  // Reads accessor `index` as `components` floats per element (normalised integers are mapped to
+  // [0,1]/[-1,1]).
   std::vector<float> readFloats(int index, int components, const std::string& what) const {
     const tinygltf::Accessor& acc = accessor(index, what);
     if (tinygltf::GetNumComponentsInType(uint32_t(acc.type)) != components)
       fail(what + ": expected " + std::to_string(components) + " components per element");
-    // Check the data lies inside its buffer before allocating for `count` elements (a broken file can claim any).
+    // Check the data lies inside its buffer before allocating for `count` elements (a broken file can claim
+    // any).
     std::pair<const uint8_t*, size_t> dense{nullptr, 0};
-    if (acc.bufferView >= 0) dense = view(acc.bufferView, acc.byteOffset, acc.count, acc.componentType, acc.type, what);
-    else if (acc.count > kMaxElementsWithoutData) fail(what + ": too many elements without a buffer view");
+    if (acc.bufferView >= 0)
+      dense = view(acc.bufferView, acc.byteOffset, acc.count, acc.componentType, acc.type, what);
+    else if (acc.count > kMaxElementsWithoutData)
+      fail(what + ": too many elements without a buffer view");
     std::vector<float> out(acc.count * size_t(components), 0.0f);
     auto store = [&](size_t element, const uint8_t* src, int componentType, bool normalized) {
       for (int c = 0; c < components; ++c)
@@ -109,15 +121,17 @@ class GltfReader {
             float(readComponent(src, c, componentType, normalized));
     };
     if (dense.first) {
-      for (size_t i = 0; i < acc.count; ++i) store(i, dense.first + i * dense.second, acc.componentType, acc.normalized);
+      for (size_t i = 0; i < acc.count; ++i)
+        store(i, dense.first + i * dense.second, acc.componentType, acc.normalized);
     }
     if (acc.sparse.isSparse) {
       const size_t n = size_t(std::max(acc.sparse.count, 0));
       const std::vector<uint32_t> idx =
           readIndexData(acc.sparse.indices.bufferView, size_t(std::max(acc.sparse.indices.byteOffset, 0)), n,
                         acc.sparse.indices.componentType, what + " (sparse indices)");
-      const auto [data, stride] = view(acc.sparse.values.bufferView, size_t(std::max(acc.sparse.values.byteOffset, 0)),
-                                       n, acc.componentType, acc.type, what + " (sparse values)");
+      const auto [data, stride] =
+          view(acc.sparse.values.bufferView, size_t(std::max(acc.sparse.values.byteOffset, 0)), n,
+               acc.componentType, acc.type, what + " (sparse values)");
       for (size_t i = 0; i < n; ++i) {
         if (idx[i] >= acc.count) fail(what + ": sparse index out of range");
         store(idx[i], data + i * stride, acc.componentType, acc.normalized);
@@ -151,9 +165,11 @@ class GltfReader {
         componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
         componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
       fail(what + ": indices must be unsigned integers");
-    const auto [data, stride] = view(bufferView, byteOffset, count, componentType, TINYGLTF_TYPE_SCALAR, what);
+    const auto [data, stride] =
+        view(bufferView, byteOffset, count, componentType, TINYGLTF_TYPE_SCALAR, what);
     std::vector<uint32_t> out(count);
-    for (size_t i = 0; i < count; ++i) out[i] = uint32_t(readComponent(data + i * stride, 0, componentType, false));
+    for (size_t i = 0; i < count; ++i)
+      out[i] = uint32_t(readComponent(data + i * stride, 0, componentType, false));
     return out;
   }
 
@@ -163,9 +179,10 @@ class GltfReader {
     return mModel.accessors[size_t(index)];
   }
 
-  // The first byte and the stride of `count` elements in a buffer view, after checking that they lie inside it.
-  std::pair<const uint8_t*, size_t> view(int bufferViewIndex, size_t byteOffset, size_t count, int componentType,
-                                         int type, const std::string& what) const {
+  // The first byte and the stride of `count` elements in a buffer view, after checking that they lie inside
+  // it.
+  std::pair<const uint8_t*, size_t> view(int bufferViewIndex, size_t byteOffset, size_t count,
+                                         int componentType, int type, const std::string& what) const {
     const int componentSize = tinygltf::GetComponentSizeInBytes(uint32_t(componentType));
     const int components = tinygltf::GetNumComponentsInType(uint32_t(type));
     if (componentSize <= 0 || components <= 0) fail(what + ": bad component type or element type");
@@ -178,7 +195,8 @@ class GltfReader {
     const size_t elementSize = size_t(componentSize) * size_t(components);
     const size_t stride = bv.byteStride ? bv.byteStride : elementSize;
     // Written to avoid overflow: a broken file may claim any offset, length or count.
-    const bool viewInBuffer = bv.byteOffset <= buffer.data.size() && bv.byteLength <= buffer.data.size() - bv.byteOffset;
+    const bool viewInBuffer =
+        bv.byteOffset <= buffer.data.size() && bv.byteLength <= buffer.data.size() - bv.byteOffset;
     const bool dataInView =
         count == 0 || (byteOffset <= bv.byteLength && elementSize <= bv.byteLength - byteOffset &&
                        (count - 1) <= (bv.byteLength - byteOffset - elementSize) / stride);
@@ -209,11 +227,16 @@ class GltfReader {
         const double v = load(uint16_t{});
         return normalized ? v / 65535.0 : v;
       }
-      case TINYGLTF_COMPONENT_TYPE_INT: return load(int32_t{});
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return load(uint32_t{});
-      case TINYGLTF_COMPONENT_TYPE_FLOAT: return load(float{});
-      case TINYGLTF_COMPONENT_TYPE_DOUBLE: return load(double{});
-      default: return 0.0;
+      case TINYGLTF_COMPONENT_TYPE_INT:
+        return load(int32_t{});
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+        return load(uint32_t{});
+      case TINYGLTF_COMPONENT_TYPE_FLOAT:
+        return load(float{});
+      case TINYGLTF_COMPONENT_TYPE_DOUBLE:
+        return load(double{});
+      default:
+        return 0.0;
     }
   }
 
@@ -222,7 +245,8 @@ class GltfReader {
     const std::string meshName = gmesh.name.empty() ? "mesh" + std::to_string(meshIndex) : gmesh.name;
     const std::string name = mOptions.namePrefix + "/gltf/" + meshName + "/" + std::to_string(primIndex);
     if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
-      logWarning(mFile, ": ", name, ": skipping a primitive of mode ", prim.mode, " (only triangles are supported)");
+      logWarning(mFile, ": ", name, ": skipping a primitive of mode ", prim.mode,
+                 " (only triangles are supported)");
       return;
     }
     auto attribute = [&](const char* key) {
@@ -242,7 +266,8 @@ class GltfReader {
       for (size_t i = 0; i < vertexCount; ++i) indices[i] = uint32_t(i);
     }
     if (indices.size() % 3 != 0) {
-      logWarning(mFile, ": ", name, ": index count ", indices.size(), " is not a multiple of 3; ignoring the rest");
+      logWarning(mFile, ": ", name, ": index count ", indices.size(),
+                 " is not a multiple of 3; ignoring the rest");
       indices.resize(indices.size() - indices.size() % 3);
     }
     for (uint32_t i : indices)
@@ -293,7 +318,8 @@ class GltfReader {
   int material(int gltfMaterial) {
     if (mOptions.materialOverride >= 0) return mOptions.materialOverride;
     if (gltfMaterial < 0 || size_t(gltfMaterial) >= mModel.materials.size()) {
-      if (gltfMaterial >= 0) logWarning(mFile, ": material ", gltfMaterial, " out of range; using the default");
+      if (gltfMaterial >= 0)
+        logWarning(mFile, ": material ", gltfMaterial, " out of range; using the default");
       if (mDefaultMaterial < 0) {
         Material m;
         m.name = mOptions.namePrefix + "/gltf/default";
@@ -307,7 +333,8 @@ class GltfReader {
     if (mapped >= 0) return mapped;
     const tinygltf::Material& gm = mModel.materials[size_t(gltfMaterial)];
     Material m;
-    m.name = mOptions.namePrefix + "/gltf/" + (gm.name.empty() ? "material" + std::to_string(gltfMaterial) : gm.name);
+    m.name = mOptions.namePrefix + "/gltf/" +
+             (gm.name.empty() ? "material" + std::to_string(gltfMaterial) : gm.name);
     const auto& f = gm.pbrMetallicRoughness.baseColorFactor;
     if (f.size() >= 3) m.albedo = glm::clamp(glm::vec3(f[0], f[1], f[2]), 0.0f, 1.0f);
     glm::vec3 emission(0.0f);
@@ -346,13 +373,14 @@ class GltfReader {
     mapped = -1;
     const tinygltf::Image& img = mModel.images[size_t(source)];
     const std::string name =
-        mFile + ": images/" + std::to_string(source) + (img.uri.empty() ? (img.name.empty() ? "" : " (" + img.name + ")") : " (" + img.uri + ")");
+        mFile + ": images/" + std::to_string(source) +
+        (img.uri.empty() ? (img.name.empty() ? "" : " (" + img.name + ")") : " (" + img.uri + ")");
     const int comps = img.component;
     const size_t bytesPerChannel = img.bits == 16 ? 2 : img.bits == 8 ? 1 : 0;
     if (img.width <= 0 || img.height <= 0 || comps < 1 || comps > 4 || bytesPerChannel == 0 ||
         img.image.size() < size_t(img.width) * size_t(img.height) * size_t(comps) * bytesPerChannel) {
-      logWarning(name, ": image not decoded (", img.width, "x", img.height, ", ", comps, " channels, ", img.bits,
-                 " bits); ignoring it");
+      logWarning(name, ": image not decoded (", img.width, "x", img.height, ", ", comps, " channels, ",
+                 img.bits, " bits); ignoring it");
       return -1;
     }
     Texture tex;
@@ -419,7 +447,9 @@ void loadGltf(const std::filesystem::path& gltfFile, const GltfLoadOptions& opti
     return s;
   };
   if (!warn.empty()) logWarning(gltfFile.string(), ": ", trim(warn));
-  if (!ok) throw InputError(gltfFile.string(), "", "cannot load glTF: " + (err.empty() ? "unknown error" : trim(err)));
+  if (!ok)
+    throw InputError(gltfFile.string(), "",
+                     "cannot load glTF: " + (err.empty() ? "unknown error" : trim(err)));
   // Images are decoded during loading; a failed decode is reported through err even when loading succeeds.
   if (!err.empty()) logWarning(gltfFile.string(), ": ", trim(err));
 

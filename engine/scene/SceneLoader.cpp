@@ -47,16 +47,20 @@ glm::mat4 parseTransform(const JsonReader& t) {
   }
   glm::vec3 scale(1.0f);
   if (auto s = t.find("scale")) {
-    if (s->isNumber()) scale = glm::vec3(float(s->asPositive()));
-    else if (s->isArray() && s->json().size() == 3) scale = positiveVec3(*s);
-    else s->fail("expected a positive number or 3 positive numbers");
+    if (s->isNumber())
+      scale = glm::vec3(float(s->asPositive()));
+    else if (s->isArray() && s->json().size() == 3)
+      scale = positiveVec3(*s);
+    else
+      s->fail("expected a positive number or 3 positive numbers");
   }
   return composeTransform(translate, axis, angle, scale);
 }
 
 class SceneParser {
  public:
-  SceneParser(const std::filesystem::path& file, Scene& scene) : mFile(file), mFileName(file.string()), mScene(scene) {}
+  SceneParser(const std::filesystem::path& file, Scene& scene)
+      : mFile(file), mFileName(file.string()), mScene(scene) {}
 
   void parse(const Json& json) {
     const JsonReader root(json, mFileName);
@@ -64,8 +68,8 @@ class SceneParser {
     if (auto v = root.find("version")) {
       const int version = v->asInt(-1000000, 1000000);
       if (version != kSceneFormatVersion)
-        v->fail("unsupported scene format version " + std::to_string(version) + " (this program reads version " +
-                std::to_string(kSceneFormatVersion) + ")");
+        v->fail("unsupported scene format version " + std::to_string(version) +
+                " (this program reads version " + std::to_string(kSceneFormatVersion) + ")");
     }
     parseCamera(root.at("camera"));
     if (auto m = root.find("materials")) parseMaterials(*m);
@@ -88,7 +92,8 @@ class SceneParser {
     cam.up = up.asVec3();
     const JsonReader fov = c.at("fov_y_deg");
     const double f = fov.asNumber();
-    if (!(f > 0.0 && f < 180.0)) fov.fail("field of view must be in (0, 180) degrees, got " + formatNumber(f));
+    if (!(f > 0.0 && f < 180.0))
+      fov.fail("field of view must be in (0, 180) degrees, got " + formatNumber(f));
     cam.fovYDeg = float(f);
     const glm::vec3 view = cam.target - cam.position;
     if (!(glm::length(view) > 0.0f)) c.at("target").fail("camera target must differ from its position");
@@ -139,10 +144,14 @@ class SceneParser {
       keys.insert(keys.end(), extra.begin(), extra.end());
       o.allowOnlyKeys(keys);
     };
-    if (type == "quad") allow({"size"});
-    else if (type == "box") allow({"size"});
-    else if (type == "sphere") allow({"radius", "subdivisions", "inward"});
-    else allow({"file"});
+    if (type == "quad")
+      allow({"size"});
+    else if (type == "box")
+      allow({"size"});
+    else if (type == "sphere")
+      allow({"radius", "subdivisions", "inward"});
+    else
+      allow({"file"});
 
     const std::string name = o.string("name", "objects/" + std::to_string(index));
     glm::mat4 transform(1.0f);
@@ -186,8 +195,8 @@ class SceneParser {
   }
 
   void parseLight(const JsonReader& l, size_t index) {
-    l.allowOnlyKeys(
-        {"type", "name", "position", "direction", "target", "intensity", "cutoff_angle_deg", "beam_width_deg"});
+    l.allowOnlyKeys({"type", "name", "position", "direction", "target", "intensity", "cutoff_angle_deg",
+                     "beam_width_deg"});
     l.at("type").asEnum({"spot"});
     SpotLight light;
     light.name = l.string("name", "lights/" + std::to_string(index));

@@ -2,17 +2,17 @@
 
 #include <array>
 #include <cmath>
+#include <glm/gtc/matrix_transform.hpp>
 #include <map>
 #include <numbers>
 #include <utility>
-
-#include <glm/gtc/matrix_transform.hpp>
 
 namespace ml {
 
 namespace {
 
-// Squared lengths below this are treated as zero: the vector has no usable direction (well above float underflow).
+// Squared lengths below this are treated as zero: the vector has no usable direction (well above float
+// underflow).
 constexpr float kMinLength2 = 1e-30f;
 
 bool normalizeSafely(glm::vec3& v) {
@@ -41,8 +41,8 @@ Mesh makeQuad(glm::vec2 size) {
 
 Mesh makeBox(glm::vec3 size) {
   const glm::vec3 half = 0.5f * size;
-  // Per face: the outward normal and one in-plane axis u; v = n x u makes u x v = n, so (-u-v, +u-v, +u+v, -u+v)
-  // runs counter-clockwise around n.
+  // Per face: the outward normal and one in-plane axis u; v = n x u makes u x v = n, so (-u-v, +u-v, +u+v,
+  // -u+v) runs counter-clockwise around n.
   const std::array<std::pair<glm::vec3, glm::vec3>, 6> faces = {{
       {{1, 0, 0}, {0, 0, -1}},
       {{-1, 0, 0}, {0, 0, 1}},
@@ -66,12 +66,12 @@ Mesh makeBox(glm::vec3 size) {
 
 Mesh makeIcosphere(float radius, int subdivisions, bool inward) {
   const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
-  std::vector<glm::vec3> dirs = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<glm::vec3> dirs = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (auto& d : dirs) d = glm::normalize(d);
-  std::vector<uint32_t> tris = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6,
-                                7, 1, 8, 3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10,
-                                8, 6, 7, 9, 8, 1};
+  std::vector<uint32_t> tris = {0, 11, 5,  0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
+                                4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3,  9,  4, 3,  4,  2, 3, 2, 6, 3,
+                                6, 8,  3,  8, 9,  4, 9, 5, 2, 4, 11, 6,  2, 10, 8,  6, 7, 9, 8, 1};
   for (int level = 0; level < subdivisions; ++level) {
     std::map<std::pair<uint32_t, uint32_t>, uint32_t> midpoints;
     auto midpoint = [&](uint32_t a, uint32_t b) {
@@ -89,7 +89,8 @@ Mesh makeIcosphere(float radius, int subdivisions, bool inward) {
     }
     tris = std::move(next);
   }
-  // Orient every triangle counter-clockwise seen from outside (its centroid direction), whatever the table says.
+  // Orient every triangle counter-clockwise seen from outside (its centroid direction), whatever the table
+  // says.
   for (size_t i = 0; i < tris.size(); i += 3) {
     const glm::vec3 &a = dirs[tris[i]], &b = dirs[tris[i + 1]], &c = dirs[tris[i + 2]];
     const bool outward = glm::dot(glm::cross(b - a, c - a), a + b + c) > 0.0f;
@@ -118,13 +119,14 @@ glm::mat4 composeTransform(const glm::vec3& translate, const glm::vec3& rotateAx
 void transformMesh(Mesh& mesh, const glm::mat4& m) {
   const glm::mat3 a(m);
   const float det = glm::determinant(a);
-  // The cofactor matrix is det * inverse-transpose but stays defined for singular matrices; scaling by sign(det)
-  // gives the inverse transpose's directions.
+  // The cofactor matrix is det * inverse-transpose but stays defined for singular matrices; scaling by
+  // sign(det) gives the inverse transpose's directions.
   const glm::mat3 cofactor(glm::cross(a[1], a[2]), glm::cross(a[2], a[0]), glm::cross(a[0], a[1]));
   const float sign = det < 0.0f ? -1.0f : 1.0f;
 
   for (auto& p : mesh.positions) p = glm::vec3(m * glm::vec4(p, 1.0f));
-  if (mesh.normals.size() != mesh.positions.size()) mesh.normals.assign(mesh.positions.size(), glm::vec3(0.0f));
+  if (mesh.normals.size() != mesh.positions.size())
+    mesh.normals.assign(mesh.positions.size(), glm::vec3(0.0f));
   std::vector<bool> bad(mesh.normals.size(), false);
   bool anyBad = false;
   for (size_t i = 0; i < mesh.normals.size(); ++i) {
@@ -137,7 +139,8 @@ void transformMesh(Mesh& mesh, const glm::mat4& m) {
     }
   }
   if (det < 0.0f) {
-    for (size_t i = 0; i + 2 < mesh.indices.size(); i += 3) std::swap(mesh.indices[i + 1], mesh.indices[i + 2]);
+    for (size_t i = 0; i + 2 < mesh.indices.size(); i += 3)
+      std::swap(mesh.indices[i + 1], mesh.indices[i + 2]);
   }
   if (anyBad) {
     for (size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {

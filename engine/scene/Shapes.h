@@ -1,7 +1,7 @@
 #pragma once
 // Procedural shapes in their local frame, and baking a local-to-world transform into a mesh.
-// Every mesh built here has one unit normal and one uv per vertex, and triangles that are counter-clockwise seen from
-// the side the normal points to.
+// Every mesh built here has one unit normal and one uv per vertex, and triangles that are counter-clockwise
+// seen from the side the normal points to.
 #include <glm/glm.hpp>
 
 #include "scene/Scene.h"
@@ -13,8 +13,8 @@ Mesh makeQuad(glm::vec2 size);
 // An axis-aligned box centred at the origin: 6 faces, 4 vertices each (24), flat outward normals.
 Mesh makeBox(glm::vec3 size);
 // An icosphere of the given radius centred at the origin: an icosahedron subdivided `subdivisions` times
-// (20 * 4^subdivisions triangles). Smooth normals p/r; with `inward`, normals -p/r and the winding reversed so that
-// triangles are counter-clockwise seen from inside.
+// (20 * 4^subdivisions triangles). Smooth normals p/r; with `inward`, normals -p/r and the winding reversed
+// so that triangles are counter-clockwise seen from inside.
 Mesh makeIcosphere(float radius, int subdivisions, bool inward);
 
 // M = T * R * S: scale, then rotate (about a unit axis, right-handed, degrees), then translate.
@@ -22,9 +22,9 @@ glm::mat4 composeTransform(const glm::vec3& translate, const glm::vec3& rotateAx
                            const glm::vec3& scale);
 
 // Transforms positions by m and normals by its inverse transpose (renormalised). A mirroring m (negative
-// determinant) also flips the winding so that triangles stay counter-clockwise around their normals. A normal that
-// comes out with zero length (singular m, or a zero source normal) is replaced by the triangle's face normal, or
-// +z when that is degenerate too; no NaN is ever produced.
+// determinant) also flips the winding so that triangles stay counter-clockwise around their normals. A normal
+// that comes out with zero length (singular m, or a zero source normal) is replaced by the triangle's face
+// normal, or +z when that is degenerate too; no NaN is ever produced.
 void transformMesh(Mesh& mesh, const glm::mat4& m);
 
 // The unit normal of triangle (a, b, c) by the right-hand rule, or fallback for a zero-area triangle.

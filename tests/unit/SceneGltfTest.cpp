@@ -1,5 +1,5 @@
-// glTF loading through scene JSON: the shared assets load with the expected triangles, materials and textures;
-// node transforms, mirroring and degenerate input never produce bad normals.
+// glTF loading through scene JSON: the shared assets load with the expected triangles, materials and
+// textures; node transforms, mirroring and degenerate input never produce bad normals.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -19,12 +19,15 @@ using test::TempDir;
 
 const fs::path kAssets = fs::path(ML_ASSETS_DIR);
 
-// Loads one glTF file through a minimal scene written next to nothing (absolute path), with an optional transform.
+// Loads one glTF file through a minimal scene written next to nothing (absolute path), with an optional
+// transform.
 Scene loadAsset(const fs::path& gltf, const std::string& transformJson = "") {
   static TempDir dir;
-  const std::string text = R"({"camera": {"position": [0,0,5], "target": [0,0,0], "up": [0,1,0], "fov_y_deg": 40},
-    "objects": [{"type": "gltf", "file": ")" + fs::absolute(gltf).string() + "\"" +
-                           (transformJson.empty() ? "" : ", \"transform\": " + transformJson) + "}]}";
+  const std::string text =
+      R"({"camera": {"position": [0,0,5], "target": [0,0,0], "up": [0,1,0], "fov_y_deg": 40},
+    "objects": [{"type": "gltf", "file": ")" +
+      fs::absolute(gltf).string() + "\"" +
+      (transformJson.empty() ? "" : ", \"transform\": " + transformJson) + "}]}";
   return loadScene(dir.write("asset.json", text), test::sceneTestRegistry());
 }
 
@@ -126,7 +129,8 @@ TEST(GltfLoader, EmissiveStrengths) {
     if (m.emission.b > 0.0f) strengths.push_back(m.emission.b);
   ASSERT_EQ(strengths.size(), 5u);
   std::sort(strengths.begin(), strengths.end());
-  for (size_t i = 0; i < strengths.size(); ++i) EXPECT_NEAR(strengths[i] / strengths[0], float(1 << i), 1e-4f);
+  for (size_t i = 0; i < strengths.size(); ++i)
+    EXPECT_NEAR(strengths[i] / strengths[0], float(1 << i), 1e-4f);
   expectSane(s);
 }
 
@@ -173,8 +177,8 @@ TEST(GltfLoader, MirroredNodeFlatNormalsAndDegenerateTriangle) {
   EXPECT_EQ(m.indices.size(), 6u);
   ASSERT_EQ(s.materials.size(), 1u);  // the default material
   EXPECT_EQ(s.materials[0].albedo, glm::vec3(0.8f));
-  // Mirrored in x: the triangle now lies at x <= 0; its flat normal (+z before) is still +z and the winding was
-  // flipped to stay counter-clockwise around it.
+  // Mirrored in x: the triangle now lies at x <= 0; its flat normal (+z before) is still +z and the winding
+  // was flipped to stay counter-clockwise around it.
   for (size_t i = 0; i < 3; ++i) {
     EXPECT_LE(m.positions[i].x, 0.0f);
     EXPECT_NEAR(glm::length(m.normals[i] - glm::vec3(0, 0, 1)), 0.0f, 1e-6f);
@@ -205,6 +209,28 @@ TEST(GltfLoader, OutOfRangeIndexIsAnInputError) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.jsonPath(), "/objects/0/file");
     EXPECT_NE(std::string(e.what()).find("index 7 out of range"), std::string::npos) << e.what();
+  }
+}
+
+TEST(GltfLoader, AccessorBeyondItsBufferIsAnInputError) {
+  TempDir dir;
+  const float positions[] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  dir.write("short.bin", std::string(reinterpret_cast<const char*>(positions), sizeof(positions)));
+  // Claims a million vertices in a 36-byte buffer.
+  dir.write("short.gltf", R"({
+    "asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+    "buffers": [{"uri": "short.bin", "byteLength": 36}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 1000000, "type": "VEC3",
+                   "min": [0,0,0], "max": [1,1,0]}]
+  })");
+  try {
+    loadAsset(dir.path() / "short.gltf");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.jsonPath(), "/objects/0/file");
+    EXPECT_NE(std::string(e.what()).find("outside its buffer"), std::string::npos) << e.what();
   }
 }
 

@@ -1,4 +1,5 @@
-// Scene JSON loading: every error path names the file and the JSON pointer; good files give the expected scene.
+// Scene JSON loading: every error path names the file and the JSON pointer; good files give the expected
+// scene.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -79,7 +80,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadSceneCase{"scene_quad_negative_size.json", "/objects/0/size/1", "expected a positive number"},
         BadSceneCase{"scene_bad_scale.json", "/objects/0/transform/scale/1", "expected a positive number"},
         BadSceneCase{"scene_sphere_subdivisions.json", "/objects/1/subdivisions", "out of range [0, 7]"},
-        BadSceneCase{"scene_gltf_unknown_override.json", "/objects/1/material", "unknown material \"nope\""}));
+        BadSceneCase{"scene_gltf_unknown_override.json", "/objects/1/material",
+                     "unknown material \"nope\""}));
 
 TEST(SceneLoader, MissingFile) {
   const fs::path file = kBadInputDir / "no_such_scene.json";
@@ -125,7 +127,8 @@ TEST(SceneLoader, ErrorMessageUsesPathAsGiven) {
   }
 }
 
-const char* kCamera = R"("camera": {"position": [0, 1, 3.9], "target": [0, 1, 0], "up": [0, 2, 0], "fov_y_deg": 40})";
+const char* kCamera =
+    R"("camera": {"position": [0, 1, 3.9], "target": [0, 1, 0], "up": [0, 2, 0], "fov_y_deg": 40})";
 
 TEST(SceneLoader, ParsesEverySection) {
   TempDir dir;
@@ -289,7 +292,8 @@ TEST(SceneLoader, EveryShippedSceneLoads) {
       const Scene s = loadScene(entry.path(), sceneTestRegistry());
       EXPECT_GT(s.triangleCount(), 0u);
       EXPECT_FALSE(s.lights.empty());
-      // The camera looks at the content: the target lies inside the bounds, the camera outside the content's centre.
+      // The camera looks at the content: the target lies inside the bounds, the camera outside the content's
+      // centre.
       const Aabb b = s.bounds();
       EXPECT_TRUE(glm::all(glm::greaterThanEqual(s.camera.target, b.lo - 1e-3f)) &&
                   glm::all(glm::lessThanEqual(s.camera.target, b.hi + 1e-3f)));

@@ -1,4 +1,5 @@
-// Spot light falloff (DESIGN.md §3): 1 within the beam width, linear in angle to 0 at the cutoff; total power.
+// Spot light falloff (DESIGN.md §3): 1 within the beam width, linear in angle to 0 at the cutoff; total
+// power.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -43,16 +44,18 @@ double numericPower(double beamRad, double cutoffRad) {
   for (int i = 0; i < steps; ++i) {
     const double theta = (i + 0.5) * M_PI / steps;
     double f = 0.0;
-    if (theta <= beamRad) f = 1.0;
-    else if (theta < cutoffRad) f = (cutoffRad - theta) / (cutoffRad - beamRad);
+    if (theta <= beamRad)
+      f = 1.0;
+    else if (theta < cutoffRad)
+      f = (cutoffRad - theta) / (cutoffRad - beamRad);
     sum += f * std::sin(theta);
   }
   return 2.0 * M_PI * sum * (M_PI / steps);
 }
 
 TEST(SpotFalloff, TotalPowerMatchesNumericIntegration) {
-  for (const auto& [beam, cutoff] : {std::pair{25.0f, 35.0f}, std::pair{0.0f, 40.0f}, std::pair{30.0f, 30.0f},
-                                    std::pair{10.0f, 85.0f}}) {
+  for (const auto& [beam, cutoff] :
+       {std::pair{25.0f, 35.0f}, std::pair{0.0f, 40.0f}, std::pair{30.0f, 30.0f}, std::pair{10.0f, 85.0f}}) {
     SCOPED_TRACE(testing::Message() << beam << " / " << cutoff);
     SpotLight l;
     l.intensity = {1.0f, 2.0f, 0.5f};
@@ -64,7 +67,8 @@ TEST(SpotFalloff, TotalPowerMatchesNumericIntegration) {
     EXPECT_NEAR(p.y / (2.0 * ref), 1.0, 1e-4);
     EXPECT_NEAR(p.z / (0.5 * ref), 1.0, 1e-4);
   }
-  // Also against the float falloff itself, integrated by Monte Carlo-free midpoint over cos θ (checks the twin).
+  // Also against the float falloff itself, integrated by Monte Carlo-free midpoint over cos θ (checks the
+  // twin).
   SpotLight l;
   l.beamWidthDeg = 25.0f;
   l.cutoffAngleDeg = 35.0f;

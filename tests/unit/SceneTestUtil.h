@@ -4,10 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <glm/glm.hpp>
 #include <random>
 #include <string>
-
-#include <glm/glm.hpp>
 
 #include "core/Properties.h"
 #include "scene/Scene.h"
@@ -31,7 +30,8 @@ class TempDir {
  public:
   TempDir() {
     std::random_device rd;
-    mPath = std::filesystem::temp_directory_path() / ("ml_scene_test_" + std::to_string(rd()) + std::to_string(rd()));
+    mPath = std::filesystem::temp_directory_path() /
+            ("ml_scene_test_" + std::to_string(rd()) + std::to_string(rd()));
     std::filesystem::create_directories(mPath);
   }
   ~TempDir() {
@@ -51,8 +51,8 @@ class TempDir {
   std::filesystem::path mPath;
 };
 
-// Every triangle of `mesh` is counter-clockwise around its vertex normals (edge cross product . normal > 0) unless it
-// has zero area; every normal is unit length.
+// Every triangle of `mesh` is counter-clockwise around its vertex normals (edge cross product . normal > 0)
+// unless it has zero area; every normal is unit length.
 inline void expectConsistentWinding(const Mesh& mesh) {
   ASSERT_EQ(mesh.positions.size(), mesh.normals.size()) << mesh.name;
   ASSERT_EQ(mesh.positions.size(), mesh.uvs.size()) << mesh.name;
@@ -61,7 +61,8 @@ inline void expectConsistentWinding(const Mesh& mesh) {
   for (size_t t = 0; t < mesh.indices.size(); t += 3) {
     const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
     ASSERT_LT(std::max({a, b, c}), mesh.positions.size()) << mesh.name;
-    const glm::vec3 cr = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
+    const glm::vec3 cr =
+        glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
     if (glm::length(cr) < 1e-12f) continue;  // zero area: no orientation to check
     const glm::vec3 n = mesh.normals[a] + mesh.normals[b] + mesh.normals[c];
     EXPECT_GT(glm::dot(cr, n), 0.0f) << mesh.name << " triangle " << t / 3;

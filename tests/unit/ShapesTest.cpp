@@ -34,7 +34,8 @@ TEST(Shapes, QuadRotatedMinus90AboutXFacesUp) {
 }
 
 TEST(Shapes, TransformOrderIsScaleRotateTranslate) {
-  // p = (1, 0, 0): scale (2, 3, 4) -> (2, 0, 0); rotate 90 about +z (right-handed) -> (0, 2, 0); translate -> (10, 2, 0).
+  // p = (1, 0, 0): scale (2, 3, 4) -> (2, 0, 0); rotate 90 about +z (right-handed) -> (0, 2, 0); translate ->
+  // (10, 2, 0).
   const glm::mat4 m = composeTransform({10, 0, 0}, {0, 0, 2}, 90.0f, {2, 3, 4});
   expectNear(glm::vec3(m * glm::vec4(1, 0, 0, 1)), {10, 2, 0});
   // (0, 1, 0) -> (0, 3, 0) -> (-3, 0, 0) -> (7, 0, 0).
@@ -59,8 +60,8 @@ TEST(Shapes, NonUniformScaleUsesInverseTranspose) {
 
 TEST(Shapes, MirrorFlipsWinding) {
   Mesh q = makeQuad({1.0f, 1.0f});
-  const glm::mat4 mirror = glm::mat4(glm::vec4(-1, 0, 0, 0), glm::vec4(0, 1, 0, 0), glm::vec4(0, 0, 1, 0),
-                                     glm::vec4(0, 0, 0, 1));
+  const glm::mat4 mirror =
+      glm::mat4(glm::vec4(-1, 0, 0, 0), glm::vec4(0, 1, 0, 0), glm::vec4(0, 0, 1, 0), glm::vec4(0, 0, 0, 1));
   transformMesh(q, mirror);
   for (const auto& n : q.normals) expectNear(n, {0, 0, 1});
   test::expectConsistentWinding(q);
