@@ -1,0 +1,212 @@
+#!/usr/bin/env python3
+"""Command-line tests: bad input (exit 2, one message naming file and field, nothing written), render outputs
+and layers, capture determinism and sweeps, golden failure reporting, and the viewer under xvfb-run.
+
+Run by ctest (tests/cli.cmake) as: test_cli.py MANYLIGHTS_EXE SOURCE_DIR [TestCase ...]
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+EXE = None
+SRC = None
+
+
+def run(*args, cwd=None, timeout=300):
+    env = dict(os.environ, MANYLIGHTS_NO_PROGRESS="1")
+    return subprocess.run([EXE, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env)
+
+
+def exr_layers(path):
+    """Layer names of an EXR, by asking the program itself (manylights compare prints no layer list, so use the
+    channel names found in the header bytes)."""
+    with open(path, "rb") as f:
+        head = f.read(4096)
+    names = set()
+    for token in head.split(b"\0"):
+        if b"." in token and 2 < len(token) < 40:
+            layer = token.decode("latin-1").rsplit(".", 1)[0]
+            if layer.isidentifier():
+                names.add(layer)
+    return names
+
+
+class BadInput(unittest.TestCase):
+    """Every file in tests/bad_input/scene_*.json must fail with exit status 2, one error naming the file,
+    and leave no output behind."""
+
+    def test_bad_scenes(self):
+        bad_dir = os.path.join(SRC, "tests", "bad_input")
+        files = sorted(f for f in os.listdir(bad_dir) if f.startswith("scene_") and f.endswith(".json"))
+        self.assertGreater(len(files), 20)
+        with tempfile.TemporaryDirectory() as tmp:
+            for name in files:
+                out = os.path.join(tmp, name + ".exr")
+                r = run("render", os.path.join(bad_dir, name), "-o", out, "--size", "16x16")
+                with self.subTest(file=name):
+                    self.assertEqual(r.returncode, 2, r.stderr)
+                    self.assertIn(name, r.stderr)
+                    self.assertEqual(len([l for l in r.stderr.splitlines() if l.startswith("error:")]), 1, r.stderr)
+                    self.assertFalse(os.path.exists(out))
+                    self.assertFalse(os.path.exists(out + ".tmp"))
+
+    def test_bad_command_lines(self):
+        scene = os.path.join(SRC, "scenes", "cornell_spot.json")
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "x.exr")
+            cases = [
+                (["render", scene], "needs -o"),
+                (["render", scene, "-o", out, "--size", "0x10"], "--size"),
+                (["render", scene, "-o", out, "--set", "direct.nope=1"], "direct.nope"),
+                (["render", scene, "-o", out, "--set", "direct.pcf_radius=-1"], "direct.pcf_radius"),
+                (["render", scene, "-o", out, "--set", "light_shadow.resolution=1000000000"], "light_shadow.resolution"),
+                (["render", scene, "-o", out, "--gl", "vulkan"], "vulkan"),
+                (["render", scene, "-o", os.path.join(tmp, "x.jpg")], "x.jpg"),
+                (["render", os.path.join(tmp, "missing.json"), "-o", out], "missing.json"),
+                (["render", scene, "-o", out, "--layers", "combined,bogus"], "bogus"),
+                (["frobnicate"], "frobnicate"),
+            ]
+            for args, fragment in cases:
+                r = run(*args)
+                with self.subTest(args=args):
+                    self.assertEqual(r.returncode, 2, r.stderr)
+                    self.assertIn(fragment, r.stderr)
+                    self.assertFalse(os.path.exists(out))
+
+    def test_bad_capture(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            scene_rel = os.path.relpath(os.path.join(SRC, "scenes", "cornell_spot.json"), tmp)
+            cases = {
+                "unknown_key.json": ({"scene": scene_rel, "frames": [{}], "bogus": 1}, "/bogus"),
+                "bad_sweep.json": ({"scene": scene_rel, "frames": [{}], "sweep": {"direct.pcf_radius": [1, 99]}},
+                                   "/sweep/direct.pcf_radius/1"),
+                "bad_output.json": ({"scene": scene_rel, "frames": [{"outputs": ["tiff"]}]}, "/frames/0/outputs/0"),
+                "no_frames.json": ({"scene": scene_rel, "frames": []}, "/frames"),
+            }
+            for name, (body, fragment) in cases.items():
+                path = os.path.join(tmp, name)
+                with open(path, "w") as f:
+                    json.dump(body, f)
+                out = os.path.join(tmp, "out_" + name)
+                r = run("capture", path, "-o", out)
+                with self.subTest(file=name):
+                    self.assertEqual(r.returncode, 2, r.stderr)
+                    self.assertIn(name, r.stderr)
+                    self.assertIn(fragment, r.stderr)
+                    self.assertFalse(os.path.exists(out), "nothing may be written for a bad capture")
+
+
+class Render(unittest.TestCase):
+    def test_layers_png_stats(self):
+        scene = os.path.join(SRC, "scenes", "cornell_spot.json")
+        with tempfile.TemporaryDirectory() as tmp:
+            exr, png, stats = (os.path.join(tmp, n) for n in ("o.exr", "o.png", "o.json"))
+            r = run("render", scene, "-o", exr, "-o", png, "--size", "64x64", "--stats", stats)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertTrue({"combined", "direct", "albedo", "normal", "depth"} <= exr_layers(exr), exr_layers(exr))
+            with open(png, "rb") as f:
+                self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+            with open(stats) as f:
+                s = json.load(f)
+            self.assertEqual(s["resolution"], [64, 64])
+            self.assertEqual([p["name"] for p in s["passes"]],
+                             ["gbuffer", "light_shadow", "direct", "composite", "tonemap"])
+            self.assertTrue(all(p["gpu_ms"] >= 0 for p in s["passes"]))
+            self.assertIn("renderer", s["gl"])
+            self.assertEqual(s["settings"]["render.size"], [64, 64])
+            # Both GL platforms work and agree.
+            r2 = run("render", scene, "-o", os.path.join(tmp, "osmesa.exr"), "--size", "64x64", "--gl", "osmesa")
+            self.assertEqual(r2.returncode, 0, r2.stderr)
+            c = run("compare", os.path.join(tmp, "osmesa.exr"), exr, "--layer", "direct")
+            self.assertEqual(c.returncode, 0, c.stderr)
+            self.assertLess(json.loads(c.stdout)["relmse"], 1e-6)
+
+    def test_settings_listed(self):
+        r = run("settings")
+        self.assertEqual(r.returncode, 0)
+        for key in ("render.size", "light_shadow.resolution", "direct.shadow_bias", "direct.pcf_radius",
+                    "tonemap.view", "tonemap.exposure"):
+            self.assertIn(key, r.stdout)
+
+
+class Capture(unittest.TestCase):
+    def write_capture(self, tmp):
+        scene_rel = os.path.relpath(os.path.join(SRC, "scenes", "cornell_spot.json"), tmp)
+        body = {
+            "scene": scene_rel,
+            "settings": {"render.size": [48, 48], "light_shadow.resolution": 256},
+            "outputs": ["exr", "png", "stats"],
+            "timing": {"warmup": 1, "frames": 2},
+            "frames": [{"name": "front"},
+                       {"name": "side", "camera": {"position": [2.5, 1.2, 2.5]}, "layers": ["combined"]}],
+            "sweep": {"direct.pcf_radius": [0, 2]},
+        }
+        path = os.path.join(tmp, "cap.json")
+        with open(path, "w") as f:
+            json.dump(body, f)
+        return path
+
+    def test_sweep_and_determinism(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            cap = self.write_capture(tmp)
+            a, b = os.path.join(tmp, "a"), os.path.join(tmp, "b")
+            for out in (a, b):
+                r = run("capture", cap, "-o", out)
+                self.assertEqual(r.returncode, 0, r.stderr)
+            with open(os.path.join(a, "capture.json")) as f:
+                summary = json.load(f)
+            names = [f["name"] for f in summary["frames"]]
+            self.assertEqual(names, ["front__direct.pcf_radius=0", "front__direct.pcf_radius=2",
+                                     "side__direct.pcf_radius=0", "side__direct.pcf_radius=2"])
+            for n in names:
+                for ext in (".exr", ".png"):
+                    with open(os.path.join(a, n + ext), "rb") as fa, open(os.path.join(b, n + ext), "rb") as fb:
+                        self.assertEqual(fa.read(), fb.read(), "capture is not deterministic: " + n + ext)
+                self.assertTrue(os.path.exists(os.path.join(a, n + ".stats.json")))
+            self.assertEqual(exr_layers(os.path.join(a, names[2] + ".exr")), {"combined"})
+            with open(os.path.join(a, "timings.csv")) as f:
+                rows = f.read().strip().splitlines()
+            self.assertEqual(len(rows), 5)
+            self.assertIn("gpu_ms.direct", rows[0])
+
+
+class Golden(unittest.TestCase):
+    def test_failure_writes_evidence(self):
+        """A visible change must fail the golden check and leave test, reference and difference images."""
+        with tempfile.TemporaryDirectory() as tmp:
+            golden = os.path.join(tmp, "golden")
+            shutil.copytree(os.path.join(SRC, "tests", "golden"), golden)
+            cap = os.path.join(golden, "captures", "cornell_spot.json")
+            with open(cap) as f:
+                body = json.load(f)
+            body["scene"] = os.path.relpath(os.path.join(SRC, "scenes", "cornell_spot.json"), os.path.dirname(cap))
+            body["settings"]["direct.shadows"] = False
+            with open(cap, "w") as f:
+                json.dump(body, f)
+            out = os.path.join(tmp, "out")
+            r = run("golden", os.path.join(golden, "suite.json"), "--only", "cornell_spot", "--out", out)
+            self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+            self.assertIn("FAIL", r.stdout)
+            for suffix in ("test.exr", "reference.exr", "diff.png"):
+                self.assertTrue(os.path.exists(os.path.join(out, "cornell_spot", "default.combined." + suffix)))
+
+
+class Viewer(unittest.TestCase):
+    def test_runs_frames_under_xvfb(self):
+        if shutil.which("xvfb-run") is None:
+            self.fail("xvfb-run is missing (scripts/deps-debian.txt installs xvfb)")
+        scene = os.path.join(SRC, "scenes", "cornell_spot.json")
+        r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 640x480x24", EXE, "view", scene, "--frames", "5",
+                            "--size", "96x96"], capture_output=True, text=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn("viewer: 5 frame(s)", r.stderr)
+        self.assertIn("F12", r.stdout)
+
+
+if __name__ == "__main__":
+    EXE, SRC = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
+    unittest.main(argv=[sys.argv[0]] + sys.argv[3:], verbosity=2)
