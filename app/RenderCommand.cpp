@@ -88,7 +88,8 @@ int settingsCommand(int, char**) {
     std::string range;
     if (spec.type == PropertyType::Int || spec.type == PropertyType::Float || spec.type == PropertyType::Int2) {
       std::ostringstream r;
-      r << "[" << spec.minValue << ", " << spec.maxValue << "]";
+      if (spec.type == PropertyType::Float) r << "[" << spec.minValue << ", " << spec.maxValue << "]";
+      else r << "[" << (long long)spec.minValue << ", " << (long long)spec.maxValue << "]";
       range = r.str();
     } else if (spec.type == PropertyType::Enum) {
       for (const auto& c : spec.choices) range += (range.empty() ? "" : " | ") + c;
