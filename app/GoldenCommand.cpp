@@ -24,6 +24,7 @@ struct GoldenTest {
   std::string metric;
   double tolerance = 0.0;
   double differenceScale = 0.05;  // |test - reference| (radiance) shown as full red in the difference picture
+  std::filesystem::path requiredPath;  // a file or folder outside the repository the test needs (shared assets)
 };
 
 std::vector<GoldenTest> loadSuite(const std::filesystem::path& file) {
@@ -34,7 +35,7 @@ std::vector<GoldenTest> loadSuite(const std::filesystem::path& file) {
   std::vector<GoldenTest> out;
   for (size_t i = 0; i < tests.size(); ++i) {
     const JsonReader t = tests.at(i);
-    t.allowOnlyKeys({"name", "capture", "layers", "metric", "tolerance", "difference_scale", "why"});
+    t.allowOnlyKeys({"name", "capture", "layers", "metric", "tolerance", "difference_scale", "requires", "why"});
     GoldenTest g;
     g.name = t.at("name").asString();
     g.capture = file.parent_path() / t.at("capture").asString();
@@ -48,6 +49,7 @@ std::vector<GoldenTest> loadSuite(const std::filesystem::path& file) {
     g.metric = t.at("metric").asEnum({"rmse", "relmse", "maxabs"});
     g.tolerance = t.at("tolerance").asNumber(0.0, 1e9);
     if (auto d = t.find("difference_scale")) g.differenceScale = d->asPositive();
+    if (auto q = t.find("requires")) g.requiredPath = file.parent_path() / q->asString();
     out.push_back(std::move(g));
   }
   return out;
@@ -80,6 +82,10 @@ int goldenCommand(int argc, char** argv) {
   for (const GoldenTest& test : tests) {
     if (!only.empty() && test.name != only) continue;
     ++ran;
+    if (!test.requiredPath.empty() && !std::filesystem::exists(test.requiredPath)) {
+      std::printf("skip  %s: %s is not there\n", test.name.c_str(), test.requiredPath.string().c_str());
+      continue;
+    }
     const CaptureScript script = loadCaptureScript(test.capture, builtinProperties());
     const Scene scene = loadScene(script.scene, builtinProperties());
     const std::filesystem::path renderDir = outDir / test.name;

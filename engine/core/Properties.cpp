@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/Error.h"
+#include "core/JsonReader.h"
 
 namespace ml {
 
@@ -140,13 +141,13 @@ void Settings::setFromJson(const nlohmann::json& object, const std::string& file
   const auto groups = mRegistry->groups();
   for (auto it = object.begin(); it != object.end(); ++it) {
     const std::string& k = it.key();
-    const std::string path = jsonPath + "/" + k;
+    const std::string path = jsonPath + "/" + jsonPointerEscape(k);
     const bool isGroup = std::find(groups.begin(), groups.end(), k) != groups.end();
     if (k.find('.') != std::string::npos) {
       set(k, it.value(), file, path);
     } else if (isGroup && it.value().is_object()) {
       for (auto jt = it.value().begin(); jt != it.value().end(); ++jt)
-        set(k + "." + jt.key(), jt.value(), file, path + "/" + jt.key());
+        set(k + "." + jt.key(), jt.value(), file, path + "/" + jsonPointerEscape(jt.key()));
     } else if (!bareGroup.empty()) {
       set(bareGroup + "." + k, it.value(), file, path);
     } else {

@@ -145,13 +145,14 @@ struct Ray {
   glm::vec3 origin, direction;  // direction unit length
 };
 
-inline Ray cameraRay(const Camera& camera, glm::ivec2 size, int x, int y) {
+// Through (x + sx, y + sy) in pixels, row 0 at the top; (0.5, 0.5) is the pixel centre.
+inline Ray cameraRay(const Camera& camera, glm::ivec2 size, int x, int y, float sx = 0.5f, float sy = 0.5f) {
   const glm::mat4 view = glm::lookAt(camera.position, camera.target, camera.up);
   const glm::mat3 viewToWorld = glm::transpose(glm::mat3(view));  // rotation part inverted
   const float tanHalf = std::tan(glm::radians(camera.fovYDeg) * 0.5f);
   const float aspect = float(size.x) / float(size.y);
-  const float ndcX = (float(x) + 0.5f) / float(size.x) * 2.0f - 1.0f;
-  const float ndcY = 1.0f - (float(y) + 0.5f) / float(size.y) * 2.0f;
+  const float ndcX = (float(x) + sx) / float(size.x) * 2.0f - 1.0f;
+  const float ndcY = 1.0f - (float(y) + sy) / float(size.y) * 2.0f;
   const glm::vec3 d = viewToWorld * glm::vec3(ndcX * tanHalf * aspect, ndcY * tanHalf, -1.0f);
   return {camera.position, glm::normalize(d)};
 }

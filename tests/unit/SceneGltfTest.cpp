@@ -47,6 +47,7 @@ void expectSane(const Scene& s) {
 }
 
 TEST(GltfLoader, KhronosBoxAsciiAndBinary) {
+  ML_REQUIRE_ASSETS();
   for (const char* name : {"Box.gltf", "Box.glb"}) {
     SCOPED_TRACE(name);
     const Scene s = loadAsset(kAssets / "khronos_box" / name);
@@ -64,6 +65,7 @@ TEST(GltfLoader, KhronosBoxAsciiAndBinary) {
 }
 
 TEST(GltfLoader, SuzanneHasBaseColourTexture) {
+  ML_REQUIRE_ASSETS();
   const Scene s = loadAsset(kAssets / "khronos_suzanne" / "Suzanne.gltf");
   EXPECT_EQ(s.triangleCount(), 3936u);
   ASSERT_EQ(s.textures.size(), 1u);
@@ -85,6 +87,7 @@ TEST(GltfLoader, SuzanneHasBaseColourTexture) {
 }
 
 TEST(GltfLoader, CornellBoxOriginal) {
+  ML_REQUIRE_ASSETS();
   const Scene s = loadAsset(kAssets / "cornell_box_original_007" / "cornell_box.gltf");
   EXPECT_EQ(s.triangleCount(), 32u);
   EXPECT_EQ(s.meshes.size(), 16u);
@@ -112,6 +115,7 @@ TEST(GltfLoader, CornellBoxOriginal) {
 }
 
 TEST(GltfLoader, CornellBoxSuzanneGlb) {
+  ML_REQUIRE_ASSETS();
   const Scene s = loadAsset(kAssets / "cornell_box_suzanne_fazil47" / "cornell-box.glb");
   EXPECT_EQ(s.triangleCount(), 1040u);
   EXPECT_EQ(s.meshes.size(), 7u);
@@ -120,6 +124,7 @@ TEST(GltfLoader, CornellBoxSuzanneGlb) {
 }
 
 TEST(GltfLoader, EmissiveStrengths) {
+  ML_REQUIRE_ASSETS();
   const Scene s = loadAsset(kAssets / "khronos_emissive_strength_test" / "EmissiveStrengthTest.glb");
   EXPECT_EQ(s.triangleCount(), 90u);
   EXPECT_TRUE(s.hasEmission());
@@ -135,6 +140,7 @@ TEST(GltfLoader, EmissiveStrengths) {
 }
 
 TEST(GltfLoader, ObjectTransformAppliesOnTopOfNodes) {
+  ML_REQUIRE_ASSETS();
   const Scene s = loadAsset(kAssets / "khronos_box" / "Box.gltf",
                             R"({"translate": [0, 5, 0], "rotate_deg": [0, 0, 1, 90], "scale": [2, 1, 1]})");
   const Aabb b = s.bounds();

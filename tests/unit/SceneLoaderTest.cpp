@@ -204,6 +204,7 @@ TEST(SceneLoader, MinimalSceneUsesDefaults) {
 }
 
 TEST(SceneLoader, GltfPathIsRelativeToSceneAndOverrideMaterialApplies) {
+  ML_REQUIRE_ASSETS();
   TempDir dir;
   fs::create_directories(dir.path() / "sub");
   fs::copy_file(fs::path(ML_ASSETS_DIR) / "khronos_box" / "Box.glb", dir.path() / "sub" / "Box.glb");
@@ -283,6 +284,7 @@ TEST(SceneLoader, CornellSpotScene) {
 }
 
 TEST(SceneLoader, EveryShippedSceneLoads) {
+  ML_REQUIRE_ASSETS();
   size_t count = 0;
   for (const auto& entry : fs::directory_iterator(kScenesDir)) {
     if (!entry.is_regular_file() || entry.path().extension() != ".json") continue;

@@ -70,3 +70,10 @@ inline void expectConsistentWinding(const Mesh& mesh) {
 }
 
 }  // namespace ml::test
+
+// The glTF assets live beside the repository (../shared/assets), not in it: tests that read them are skipped,
+// loudly, on a checkout without that folder.
+#define ML_REQUIRE_ASSETS()                                                                  \
+  do {                                                                                       \
+    if (!std::filesystem::exists(ML_ASSETS_DIR)) GTEST_SKIP() << "assets not found at " ML_ASSETS_DIR; \
+  } while (0)
