@@ -94,7 +94,9 @@ CaptureScript loadCaptureScript(const std::filesystem::path& file, const Propert
     frame.name = fr.string("name", "frame" + std::to_string(i));
     if (frame.name.empty() || frame.name.find('/') != std::string::npos || frame.name[0] == '.')
       fr.at("name").fail("a frame name must be a plain file name");
-    if (!names.insert(frame.name).second) fr.at("name").fail("duplicate frame name \"" + frame.name + "\"");
+    // A default name ("frame<i>") can collide with an explicit one; then the frame itself is at fault.
+    if (!names.insert(frame.name).second)
+      (fr.has("name") ? fr.at("name") : fr).fail("duplicate frame name \"" + frame.name + "\"");
     if (auto c = fr.find("camera")) {
       c->allowOnlyKeys({"position", "target", "up", "fov_y_deg"});
       if (auto v = c->find("position")) frame.camera.position = v->asVec3();

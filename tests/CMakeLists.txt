@@ -9,6 +9,9 @@ target_compile_options(ml_unit_tests PRIVATE ${ML_WARNINGS})
 target_link_libraries(ml_unit_tests PRIVATE ml_render GTest::gtest_main)
 target_compile_definitions(ml_unit_tests PRIVATE
   ML_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ML_ASSETS_DIR="${CMAKE_SOURCE_DIR}/../shared/assets")
+# Capture script parsing is app code outside every library; its unit tests build it in.
+target_sources(ml_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/app/CaptureScript.cpp)
+target_include_directories(ml_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/app)
 gtest_discover_tests(ml_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
 

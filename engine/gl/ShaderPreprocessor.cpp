@@ -116,7 +116,8 @@ PreprocessedShader preprocessShader(const fs::path& root, const std::string& ent
 std::string translateLog(const std::string& log, const std::vector<std::string>& files) {
   // Mesa: "0:12(3): error: ..."; NVIDIA: "0(12) : error C0000: ...".
   static const std::regex mesaRe(R"((^|\n)(\d+):(\d+)\((\d+)\))");
-  static const std::regex nvidiaRe(R"((^|\n)(\d+)\((\d+)\))");
+  // NVIDIA's " :" after the location is consumed so both come out as "file:line: error".
+  static const std::regex nvidiaRe(R"((^|\n)(\d+)\((\d+)\)[ \t]*:)");
   auto name = [&](const std::string& id) {
     const size_t i = std::stoul(id);
     return i < files.size() ? (files[i] == "<prelude>" ? files[i] : "glsl/" + files[i]) : "source " + id;
@@ -128,7 +129,7 @@ std::string translateLog(const std::string& log, const std::vector<std::string>&
   const std::regex& re = mesa ? mesaRe : nvidiaRe;
   while (std::regex_search(rest, m, re)) {
     out += m.prefix().str() + m[1].str() + name(m[2].str()) + ":" + m[3].str();
-    if (mesa) out += ":" + m[4].str();
+    out += mesa ? ":" + m[4].str() : std::string(":");
     rest = m.suffix().str();
   }
   return out + rest;

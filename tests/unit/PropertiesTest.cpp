@@ -247,7 +247,9 @@ TEST(Settings, ToJsonListsEveryKey) {
   ASSERT_EQ(j.size(), builtinProperties().all().size());
   for (const auto& [key, spec] : builtinProperties().all()) {
     ASSERT_TRUE(j.contains(key)) << key;
-    if (key != "direct.pcf_radius") EXPECT_EQ(j.at(key), spec.defaultValue) << key;
+    if (key != "direct.pcf_radius") {
+      EXPECT_EQ(j.at(key), spec.defaultValue) << key;
+    }
   }
   EXPECT_EQ(j.at("direct.pcf_radius"), 3);
   EXPECT_EQ(j.at("render.size"), json::array({512, 512}));
@@ -263,11 +265,14 @@ TEST(BuiltinProperties, DefaultsAreValid) {
   const auto& r = builtinProperties();
   for (const char* k : {"render.size", "render.seed", "direct.pcf_radius", "direct.shadows", "direct.shadow_bias",
                         "light_shadow.resolution", "tonemap.view", "tonemap.exposure", "tonemap.source",
-                        "output.exr_pixel_type"})
+                        "output.exr_pixel_type"}) {
     EXPECT_NE(r.find(k), nullptr) << k;
+  }
   // Every default passes its own validation.
   Settings s(r);
-  for (const auto& [key, spec] : r.all()) EXPECT_NO_THROW(s.set(key, spec.defaultValue)) << key;
+  for (const auto& [key, spec] : r.all()) {
+    EXPECT_NO_THROW(s.set(key, spec.defaultValue)) << key;
+  }
   const auto* view = r.find("tonemap.view");
   ASSERT_NE(view, nullptr);
   EXPECT_NE(std::find(view->choices.begin(), view->choices.end(), "ACES SDR"), view->choices.end());

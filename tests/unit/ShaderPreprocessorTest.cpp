@@ -91,7 +91,8 @@ void expectLinesMapBack(const fs::path& root, const PreprocessedShader& s, const
     ASSERT_LE(origin.line, int(lines.size())) << s.files[origin.source] << " line " << origin.line << ": " << text;
     const std::string& orig = lines[origin.line - 1];
     if (text.empty() && orig != text) {
-      EXPECT_TRUE(orig.find("#pragma once") != std::string::npos || orig.find("#include <") != std::string::npos)
+      static const std::regex removable(R"(^\s*#\s*(pragma\s+once|include\s*<[^>]+>)\s*$)");
+      EXPECT_TRUE(std::regex_match(orig, removable))
           << s.files[origin.source] << ":" << origin.line << " blanked: " << orig;
     } else {
       EXPECT_EQ(text, orig) << s.files[origin.source] << ":" << origin.line;

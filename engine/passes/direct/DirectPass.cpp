@@ -12,7 +12,8 @@ void DirectPass::registerSettings(PropertyRegistry& r) {
   r.addFloat("direct.shadow_bias", 0.002, 0.0, 1.0, "m",
              "distance subtracted from the receiver's distance to the light before the shadow comparison");
   r.addFloat("direct.shadow_normal_offset", 1.5, 0.0, 16.0, "texels",
-             "receiver moved along its normal by this many shadow-map texel footprints (slope-scaled bias)");
+             "receiver moved along its normal by this many shadow-map texel footprints, times pcf_radius + 1 "
+             "(slope-scaled bias that covers the PCF kernel)");
   r.addInt("direct.pcf_radius", 1, 0, 8, "texels", "percentage-closer filtering radius; (2r+1)^2 taps");
 }
 
