@@ -12,8 +12,13 @@ float spotFalloff(SpotLightGpu light, vec3 towardsPoint) {
   float cosAngle = dot(towardsPoint, light.directionCosBeam.xyz);
   if (cosAngle <= light.positionCosCutoff.w) return 0.0;
   if (cosAngle >= light.directionCosBeam.w) return 1.0;
-  float angle = acos(clamp(cosAngle, -1.0, 1.0));
+  // cutoff - angle as atan(sin, cos) of the difference, not cutoff - acos(cosAngle): GLSL leaves acos's
+  // precision to the implementation and Mesa's is ~7e-5 rad, a visible error next to the cutoff of a narrow ramp.
+  float sinAngle = length(cross(towardsPoint, light.directionCosBeam.xyz));
   float cutoff = light.intensityCutoff.w;
+  float cosCutoff = light.positionCosCutoff.w, sinCutoff = sin(cutoff);
+  float beforeCutoff =
+      atan(sinCutoff * cosAngle - cosCutoff * sinAngle, cosCutoff * cosAngle + sinCutoff * sinAngle);
   float beam = light.beamNearFar.x;
-  return clamp((cutoff - angle) / max(cutoff - beam, 1e-6), 0.0, 1.0);
+  return clamp(beforeCutoff / max(cutoff - beam, 1e-6), 0.0, 1.0);
 }

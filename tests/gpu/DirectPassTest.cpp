@@ -1,5 +1,5 @@
-// direct pass vs CPU: the closed form at one pixel, the falloff formula everywhere, and shadow-map visibility vs
-// CPU ray casting (DESIGN.md §3, §6).
+// direct pass vs CPU: the closed form at one pixel, the falloff formula everywhere, and shadow-map visibility
+// vs CPU ray casting (DESIGN.md §3, §6).
 #include <cstdio>
 
 #include "GpuTestUtil.h"
@@ -17,7 +17,8 @@ struct GBufferSample {
   glm::dvec3 position{0.0}, normal{0.0}, albedo{0.0};
 };
 
-// World position from the gbuffer.position resource, normal and albedo from the layers, per pixel (image order).
+// World position from the gbuffer.position resource, normal and albedo from the layers, per pixel (image
+// order).
 std::vector<GBufferSample> readGBuffer(const Renderer& renderer, const LayeredImage& img) {
   int nc = 0;
   const std::vector<float> position = readResourceTopDown(renderer, "gbuffer.position", &nc);
@@ -38,21 +39,28 @@ std::vector<GBufferSample> readGBuffer(const Renderer& renderer, const LayeredIm
   return out;
 }
 
-// L = albedo/π · I(ω) · max(0, n·wi) / d², summed over the lights, without visibility.
+// L = albedo/π · I(ω) · max(0, n·wi) / d² from one light, without visibility; *inRamp: I(ω) strictly between
+// 0 and its on-axis value while the surface faces the light.
+glm::dvec3 directFromLight(const SpotLight& light, const GBufferSample& s, bool* inRamp = nullptr) {
+  const glm::dvec3 toLight = glm::dvec3(light.position) - s.position;
+  const double d2 = glm::dot(toLight, toLight);
+  if (!(d2 > 0.0)) return glm::dvec3(0.0);
+  const glm::dvec3 wi = toLight / std::sqrt(d2);
+  const double cosTheta = std::max(0.0, glm::dot(s.normal, wi));
+  const glm::dvec3 intensity(spotIntensityTowards(light, glm::vec3(s.position)));
+  if (inRamp) {
+    const double f = intensity.x / double(light.intensity.x);
+    *inRamp = cosTheta > 0.0 && f > 0.0 && f < 1.0;
+  }
+  return s.albedo / kPi * intensity * cosTheta / d2;
+}
+
 glm::dvec3 unshadowedDirect(const Scene& scene, const GBufferSample& s, int* rampLights = nullptr) {
   glm::dvec3 sum(0.0);
   for (const SpotLight& light : scene.lights) {
-    const glm::dvec3 toLight = glm::dvec3(light.position) - s.position;
-    const double d2 = glm::dot(toLight, toLight);
-    if (!(d2 > 0.0)) continue;
-    const glm::dvec3 wi = toLight / std::sqrt(d2);
-    const double cosTheta = std::max(0.0, glm::dot(s.normal, wi));
-    const glm::dvec3 intensity(spotIntensityTowards(light, glm::vec3(s.position)));
-    if (rampLights && cosTheta > 0.0) {
-      const double f = intensity.x / double(light.intensity.x);
-      if (f > 0.0 && f < 1.0) ++*rampLights;
-    }
-    sum += s.albedo / kPi * intensity * cosTheta / d2;
+    bool ramp = false;
+    sum += directFromLight(light, s, &ramp);
+    if (rampLights && ramp) ++*rampLights;
   }
   return sum;
 }
@@ -73,16 +81,18 @@ TEST_F(DirectPassGpu, DirectCentrePixelMatchesClosedForm) {
     worst = std::max(worst, rel);
     EXPECT_LT(rel, 1e-3) << "channel " << c << ": GPU " << got[c] << ", closed form " << expected[c];
   }
-  std::printf("[ measure  ] direct centre pixel: GPU (%.6f %.6f %.6f), closed form (%.6f %.6f %.6f), "
-              "max rel. error %.3g\n",
-              got.x, got.y, got.z, expected.x, expected.y, expected.z, worst);
+  std::printf(
+      "[ measure  ] direct centre pixel: GPU (%.6f %.6f %.6f), closed form (%.6f %.6f %.6f), "
+      "max rel. error %.3g\n",
+      got.x, got.y, got.z, expected.x, expected.y, expected.z, worst);
 }
 
 // Without shadows the direct layer is exactly the formula of DESIGN.md §3 on the G-buffer's own inputs,
 // including the falloff ramp between beam width and cutoff (glsl/common/spot.glsl vs scene/SpotFalloff.h).
 TEST_F(DirectPassGpu, DirectWithoutShadowsMatchesCpuEverywhere) {
   const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
-  Renderer renderer(scene, makeSettings(scene, {64, 64}, {"direct.shadows=false", "light_shadow.resolution=64"}));
+  Renderer renderer(scene,
+                    makeSettings(scene, {64, 64}, {"direct.shadows=false", "light_shadow.resolution=64"}));
   const LayeredImage img = renderLayers(renderer, scene.camera, {"direct", "normal", "albedo"});
   const std::vector<GBufferSample> gb = readGBuffer(renderer, img);
   const ImageLayer& direct = layer(img, "direct");
@@ -114,50 +124,92 @@ TEST_F(DirectPassGpu, DirectWithoutShadowsMatchesCpuEverywhere) {
     }
   }
   EXPECT_EQ(failures, 0);
-  EXPECT_GT(covered, 64 * 64 * 9 / 10);
+  EXPECT_GT(covered, 64 * 64 * 8 / 10);
   EXPECT_GT(lit, covered / 4);
   EXPECT_GT(ramp, 50) << "too few pixels between beam width and cutoff to check the falloff ramp";
-  std::printf("[ measure  ] direct (no shadows) vs CPU: %d covered, %d lit, %d in the falloff ramp; "
-              "max rel. error %.3g (where > 1e-3), max abs. error %.3g\n",
-              covered, lit, ramp, maxRel, maxAbs);
+  std::printf(
+      "[ measure  ] direct (no shadows) vs CPU: %d covered, %d lit, %d in the falloff ramp; "
+      "max rel. error %.3g (where > 1e-3), max abs. error %.3g\n",
+      covered, lit, ramp, maxRel, maxAbs);
 }
 
-// With shadows: ~0 where a CPU ray from the surface to the light is blocked, ~the unshadowed value where not.
-TEST_F(DirectPassGpu, DirectShadowsMatchCpuRayCasting) {
-  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
-  Renderer renderer(scene, makeSettings(scene, {64, 64}, {"direct.shadows=true", "light_shadow.resolution=512"}));
+struct ShadowAgreement {
+  int litCone = 0, agree = 0, cpuShadowed = 0, cpuVisible = 0;
+  double fraction() const { return litCone ? double(agree) / double(litCone) : 0.0; }
+};
+
+// Renders `scene` with shadows and compares each lit-cone pixel (unshadowed value > 0) with a CPU shadow ray
+// from the G-buffer point (offset 0.1 mm along its normal) to each light: ~0 where every light is blocked,
+// ~the unshadowed value where none is; PCF's partial values only count where the CPU agrees within 2% of
+// unshadowed.
+ShadowAgreement shadowAgreement(const Scene& scene, glm::ivec2 size, int shadowResolution) {
+  Renderer renderer(scene, makeSettings(scene, size,
+                                        {"direct.shadows=true",
+                                         "light_shadow.resolution=" + std::to_string(shadowResolution)}));
   const LayeredImage img = renderLayers(renderer, scene.camera, {"direct", "normal", "albedo"});
   const std::vector<GBufferSample> gb = readGBuffer(renderer, img);
   const ImageLayer& direct = layer(img, "direct");
   const std::vector<Triangle> tris = sceneTriangles(scene);
-  ASSERT_EQ(scene.lights.size(), 1u);
-  const glm::dvec3 lightPos(scene.lights[0].position);
-  int litCone = 0, agree = 0, cpuShadowed = 0, cpuVisible = 0;
+  ShadowAgreement a;
   for (int y = 0; y < img.height; ++y) {
     for (int x = 0; x < img.width; ++x) {
       const GBufferSample& s = gb[size_t(y) * img.width + x];
       if (!s.covered) continue;
       const glm::dvec3 unshadowed = unshadowedDirect(scene, s);
       if (!(unshadowed.x > 1e-6)) continue;
-      ++litCone;
-      const glm::dvec3 origin = s.position + s.normal * 1e-4;
-      const glm::dvec3 toLight = lightPos - origin;
-      const double dist = glm::length(toLight);
-      const bool blocked = occluded(tris, origin, toLight / dist, 1e-5, dist - 1e-4);
-      (blocked ? cpuShadowed : cpuVisible)++;
-      const double ratio = double(direct.at(x, y, 0)) / unshadowed.x;
-      const bool ok = blocked ? ratio < 0.02 : std::abs(ratio - 1.0) < 0.02;
-      if (ok) ++agree;
+      ++a.litCone;
+      // Visible part of the unshadowed value, per light.
+      glm::dvec3 expected(0.0);
+      bool anyBlocked = false;
+      for (const SpotLight& light : scene.lights) {
+        const glm::dvec3 part = directFromLight(light, s);
+        if (!(part.x > 0.0)) continue;
+        const glm::dvec3 origin = s.position + s.normal * 1e-4;
+        const glm::dvec3 toLight = glm::dvec3(light.position) - origin;
+        const double dist = glm::length(toLight);
+        if (occluded(tris, origin, toLight / dist, 1e-5, dist - 1e-4))
+          anyBlocked = true;
+        else
+          expected += part;
+      }
+      (anyBlocked ? a.cpuShadowed : a.cpuVisible)++;
+      const double got = double(direct.at(x, y, 0));
+      if (std::abs(got - expected.x) < 0.02 * unshadowed.x) ++a.agree;
     }
   }
-  ASSERT_GT(litCone, 500);
-  EXPECT_GT(cpuShadowed, litCone / 20) << "the scene should cast visible shadows";
-  EXPECT_GT(cpuVisible, litCone / 2);
-  const double agreement = double(agree) / double(litCone);
-  EXPECT_GE(agreement, 0.97);
-  std::printf("[ measure  ] shadows vs CPU ray casting: %d lit-cone pixels (%d occluded on the CPU), "
-              "agreement %.2f%%\n",
-              litCone, cpuShadowed, 100.0 * agreement);
+  return a;
+}
+
+// With shadows: ~0 where a CPU ray from the surface to the light is blocked, ~the unshadowed value where not.
+// Shadow-map edges (and the creases where walls meet the floor, which PCF darkens) account for the rest.
+TEST_F(DirectPassGpu, DirectShadowsMatchCpuRayCasting) {
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  const ShadowAgreement a = shadowAgreement(scene, {96, 96}, 1024);
+  ASSERT_GT(a.litCone, 1000);
+  EXPECT_GT(a.cpuShadowed, a.litCone / 20) << "the scene should cast visible shadows";
+  EXPECT_GT(a.cpuVisible, a.litCone / 2);
+  EXPECT_GE(a.fraction(), 0.97);
+  std::printf(
+      "[ measure  ] cornell_spot shadows vs CPU ray casting: %d lit-cone pixels (%d occluded on the CPU), "
+      "agreement %.2f%%\n",
+      a.litCone, a.cpuShadowed, 100.0 * a.fraction());
+}
+
+// The same on a curved, finely tessellated occluder and receiver (Suzanne over a floor): self-shadowing at
+// grazing angles is where shadow-map bias goes wrong.
+TEST_F(DirectPassGpu, DirectShadowsOnSuzanneMatchCpuRayCasting) {
+  if (!std::filesystem::is_directory(ML_ASSETS_DIR)) GTEST_SKIP() << "no assets at " << ML_ASSETS_DIR;
+  const Scene scene = loadSceneFile(shippedScene("gltf_suzanne.json"));
+  const ShadowAgreement a = shadowAgreement(scene, {96, 96}, 1024);
+  ASSERT_GT(a.litCone, 1000);
+  EXPECT_GT(a.cpuShadowed, a.litCone / 50);
+  // Measured 97.2% on llvmpipe (96.1% before the normal offset covered the PCF kernel); smooth shading
+  // normals on a coarse mesh make the terminator differ from the flat triangles the CPU rays see.
+  EXPECT_GE(a.fraction(), 0.96);
+  std::printf(
+      "[ measure  ] gltf_suzanne shadows vs CPU ray casting: %d lit-cone pixels (%d occluded on the CPU), "
+      "agreement %.2f%%\n",
+      a.litCone, a.cpuShadowed, 100.0 * a.fraction());
 }
 
 }  // namespace

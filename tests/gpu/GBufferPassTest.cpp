@@ -1,5 +1,5 @@
-// gbuffer pass vs CPU ray casting through each pixel centre: coverage, position (from the depth layer and from
-// gbuffer.position), camera-facing normals, albedo and emission.
+// gbuffer pass vs CPU ray casting through each pixel centre: coverage, position (from the depth layer and
+// from gbuffer.position), camera-facing normals, albedo and emission.
 #include <cstdio>
 
 #include "GpuTestUtil.h"
@@ -20,7 +20,8 @@ const char* kQuadsScene = R"({
     "c": {"albedo": [0.05, 0.33, 0.61]}
   },
   "objects": [
-    {"type": "quad", "name": "a", "material": "a", "size": [0.8, 0.6], "transform": {"translate": [-0.2, 0.1, 0]}},
+    {"type": "quad", "name": "a", "material": "a", "size": [0.8, 0.6],
+     "transform": {"translate": [-0.2, 0.1, 0]}},
     {"type": "quad", "name": "b", "material": "b", "size": [1.2, 1.0],
      "transform": {"translate": [0.4, -0.2, -1], "rotate_deg": [0, 1, 0, 180]}},
     {"type": "quad", "name": "c", "material": "c", "size": [0.6, 0.6],
@@ -52,7 +53,8 @@ TEST_F(GBufferPassGpu, LayersMatchCpuRayCasting) {
     for (int x = 0; x < size.x; ++x) {
       const Ray ray = cameraRay(camera, size, x, y);
       const Hit hit = closestHit(tris, ray.origin, ray.direction);
-      // Pixels whose centre lies within 0.05 px of an edge between surfaces are left to the rasteriser's rules.
+      // Pixels whose centre lies within 0.05 px of an edge between surfaces are left to the rasteriser's
+      // rules.
       const int mesh = hit.valid() ? tris[size_t(hit.triangle)].mesh : -1;
       bool nearEdge = false;
       for (auto [sx, sy] : {std::pair{0.45f, 0.5f}, {0.55f, 0.5f}, {0.5f, 0.45f}, {0.5f, 0.55f}}) {
@@ -83,7 +85,8 @@ TEST_F(GBufferPassGpu, LayersMatchCpuRayCasting) {
       // Position from the view-depth layer (depth along the camera axis).
       const glm::dvec3 fromDepth = o + d * (double(depth.at(x, y, 0)) / glm::dot(d, forward));
       const glm::dvec3 fromPosition(position[i * 4], position[i * 4 + 1], position[i * 4 + 2]);
-      const double posErr = std::max(glm::length(fromDepth - expectedP), glm::length(fromPosition - expectedP));
+      const double posErr =
+          std::max(glm::length(fromDepth - expectedP), glm::length(fromPosition - expectedP));
       maxPosErr = std::max(maxPosErr, posErr);
       EXPECT_LT(posErr, 1e-3) << x << "," << y;
       glm::dvec3 n = triangleNormal(tris[size_t(hit.triangle)]);
@@ -101,12 +104,14 @@ TEST_F(GBufferPassGpu, LayersMatchCpuRayCasting) {
       }
     }
   }
-  for (size_t m = 0; m < meshesSeen.size(); ++m) EXPECT_GT(meshesSeen[m], 20) << "mesh " << m << " barely visible";
+  for (size_t m = 0; m < meshesSeen.size(); ++m)
+    EXPECT_GT(meshesSeen[m], 20) << "mesh " << m << " barely visible";
   EXPECT_GT(covered, checked / 3);
   EXPECT_LT(edge, size.x * size.y / 6);
-  std::printf("[ measure  ] gbuffer vs CPU: %d pixels checked (%d covered, %d edge pixels skipped); max position "
-              "error %.3g m, max normal error %.3g, max albedo rel. error %.3g\n",
-              checked, covered, edge, maxPosErr, maxNormalErr, maxAlbedoErr);
+  std::printf(
+      "[ measure  ] gbuffer vs CPU: %d pixels checked (%d covered, %d edge pixels skipped); max position "
+      "error %.3g m, max normal error %.3g, max albedo rel. error %.3g\n",
+      checked, covered, edge, maxPosErr, maxNormalErr, maxAlbedoErr);
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 #pragma once
-// Helpers shared by the GPU tests (DESIGN.md §6, "GPU vs CPU"): one headless GL context per test binary (debug
-// output on; every GL error fails the test), scene loading, settings, one-frame renders, read-backs in image
-// order (row 0 = top), and a small CPU ray caster over the scene's world-space triangles.
+// Helpers shared by the GPU tests (DESIGN.md §6, "GPU vs CPU"): one headless GL context per test binary
+// (debug output on; every GL error fails the test), scene loading, settings, one-frame renders, read-backs in
+// image order (row 0 = top), and a small CPU ray caster over the scene's world-space triangles.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 #include <initializer_list>
 #include <limits>
 #include <memory>
@@ -16,9 +18,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
-#include <glm/gtc/matrix_transform.hpp>
 
 #include "gl/Debug.h"
 #include "image/Image.h"
@@ -30,11 +29,11 @@
 
 namespace ml::gputest {
 
-// ---------------------------------------------------------------------------------------------------------------
+// -----------------------------------------------------------------------------------------------------------
 // Context and fixture
 
-// The one context of this test binary, created on first use (EGL surfaceless or OSMesa on llvmpipe; EGL device on
-// a GPU), with GL_KHR_debug output so that GL errors are counted.
+// The one context of this test binary, created on first use (EGL surfaceless or OSMesa on llvmpipe; EGL
+// device on a GPU), with GL_KHR_debug output so that GL errors are counted.
 inline GlContext& context() {
   static std::unique_ptr<GlContext> ctx = [] {
     GlContextOptions options;
@@ -46,9 +45,9 @@ inline GlContext& context() {
   return *ctx;
 }
 
-// Every GPU test derives from this: the context is current, the debug error count starts at zero and must still
-// be zero at the end (Renderer::render/readLayers already throw on errors; this also catches errors raised by
-// object destruction or by the test's own read-backs).
+// Every GPU test derives from this: the context is current, the debug error count starts at zero and must
+// still be zero at the end (Renderer::render/readLayers already throw on errors; this also catches errors
+// raised by object destruction or by the test's own read-backs).
 class GpuTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -58,7 +57,7 @@ class GpuTest : public ::testing::Test {
   void TearDown() override { EXPECT_EQ(gl::debugErrorCount(), 0u) << "GL debug output reported errors"; }
 };
 
-// ---------------------------------------------------------------------------------------------------------------
+// -----------------------------------------------------------------------------------------------------------
 // Scenes and settings
 
 inline std::filesystem::path shippedScene(const std::string& name) {
@@ -106,7 +105,7 @@ inline Camera makeCamera(glm::vec3 position, glm::vec3 target, glm::vec3 up, flo
   return c;
 }
 
-// ---------------------------------------------------------------------------------------------------------------
+// -----------------------------------------------------------------------------------------------------------
 // Rendering and read-backs
 
 inline LayeredImage renderLayers(Renderer& renderer, const Camera& camera,
@@ -122,7 +121,8 @@ inline const ImageLayer& layer(const LayeredImage& image, const std::string& nam
 }
 
 // A frame resource (2D texture) as floats in image order (row 0 = top); GL reads are bottom-up.
-inline std::vector<float> readResourceTopDown(const Renderer& renderer, const std::string& name, int* channels) {
+inline std::vector<float> readResourceTopDown(const Renderer& renderer, const std::string& name,
+                                              int* channels) {
   const gl::Texture& tex = renderer.resources().get(name);
   const int nc = gl::channelCount(tex.format());
   const std::vector<float> raw = tex.readFloats();
@@ -135,9 +135,11 @@ inline std::vector<float> readResourceTopDown(const Renderer& renderer, const st
   return out;
 }
 
-inline glm::vec3 rgb(const ImageLayer& l, int x, int y) { return {l.at(x, y, 0), l.at(x, y, 1), l.at(x, y, 2)}; }
+inline glm::vec3 rgb(const ImageLayer& l, int x, int y) {
+  return {l.at(x, y, 0), l.at(x, y, 1), l.at(x, y, 2)};
+}
 
-// ---------------------------------------------------------------------------------------------------------------
+// -----------------------------------------------------------------------------------------------------------
 // CPU camera and ray casting (independent of the renderer's matrices: glm::lookAt + glm::perspective, fov_y,
 // pixel centres, row 0 at the top)
 

@@ -51,7 +51,8 @@ TEST_F(LightShadowPassGpu, DistanceMapMatchesCpuRays) {
     const glm::dvec3 origin(light.position);
     // The ray through texel (i, j) + (sx, sy), GL order (row 0 at the bottom, as the texture is read).
     auto texelHit = [&](int i, int j, double sx, double sy, glm::dvec3* dirOut) {
-      const glm::dvec4 far = inverseVp * glm::dvec4((i + sx) / res * 2.0 - 1.0, (j + sy) / res * 2.0 - 1.0, 1.0, 1.0);
+      const glm::dvec4 far =
+          inverseVp * glm::dvec4((i + sx) / res * 2.0 - 1.0, (j + sy) / res * 2.0 - 1.0, 1.0, 1.0);
       const glm::dvec3 dir = glm::normalize(glm::dvec3(far) / far.w - origin);
       if (dirOut) *dirOut = dir;
       return closestHit(tris, origin, dir);
@@ -78,8 +79,8 @@ TEST_F(LightShadowPassGpu, DistanceMapMatchesCpuRays) {
         const double rel = relativeError(got, hit.t, 1e-12);
         maxRel = std::max(maxRel, rel);
         if (rel >= 1e-4 && ++failures <= 10)
-          ADD_FAILURE() << "light " << l << " texel " << i << "," << j << ": GPU " << got << " m, CPU " << hit.t
-                        << " m";
+          ADD_FAILURE() << "light " << l << " texel " << i << "," << j << ": GPU " << got << " m, CPU "
+                        << hit.t << " m";
       }
     }
     EXPECT_EQ(failures, 0) << "light " << l;

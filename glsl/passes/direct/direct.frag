@@ -14,6 +14,7 @@ layout(binding = ML_UNIT_SHADOW_DISTANCE) uniform sampler2DArray uShadowDistance
 uniform int uShadows;              // 0: no visibility test
 uniform float uShadowBias;         // m, subtracted from the receiver's distance
 uniform float uNormalOffsetTexels; // receiver moved along its normal by this many shadow texel footprints
+                                   // per PCF ring (times pcf_radius + 1)
 uniform int uPcfRadius;            // texels; (2r+1)^2 taps
 
 layout(location = 0) out vec4 oRadiance;
@@ -24,7 +25,9 @@ float visibility(SpotLightGpu light, vec3 p, vec3 n) {
   float tanHalfFov = tan(light.intensityCutoff.w * ML_SPOT_SHADOW_FOV_MARGIN);
   float d = length(p - light.positionCosCutoff.xyz);
   float footprint = 2.0 * d * tanHalfFov / float(size.x);  // m per texel at the receiver
-  vec3 q = p + n * (uNormalOffsetTexels * footprint);
+  // PCF compares q's distance with texels up to (r + 0.5)·√2 texels from q's ray; a planar receiver lit at a
+  // grazing angle comes that many footprints nearer the light there, so the offset grows with the kernel.
+  vec3 q = p + n * (uNormalOffsetTexels * footprint * float(uPcfRadius + 1));
   vec4 clip = light.viewProjection * vec4(q, 1.0);
   if (clip.w <= 0.0) return 1.0;
   vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
