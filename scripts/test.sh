@@ -5,6 +5,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$root/build}"
 export BUILD_DIR="$build_dir"
+export MANYLIGHTS_PYTHON="${MANYLIGHTS_PYTHON:-ON}"  # the venv for the refcheck tests (scripts/requirements.txt)
 extra="-DMANYLIGHTS_BUILD_TESTS=ON"
 [ "${MANYLIGHTS_WERROR:-OFF}" = "ON" ] && extra="$extra -DMANYLIGHTS_WERROR=ON"
 [ "${MANYLIGHTS_SANITIZE:-OFF}" = "ON" ] && extra="$extra -DMANYLIGHTS_SANITIZE=ON"

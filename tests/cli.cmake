@@ -9,3 +9,13 @@ endforeach()
 add_test(NAME golden.suite
          COMMAND manylights golden ${CMAKE_SOURCE_DIR}/tests/golden/suite.json --out ${CMAKE_BINARY_DIR}/golden-out)
 set_tests_properties(golden.suite PROPERTIES LABELS golden TIMEOUT 600)
+
+# Ground-truth consistency: our direct light against an independent Mitsuba 3 reference (scripts/reference.py).
+# Needs the venv that `MANYLIGHTS_PYTHON=ON scripts/setup.sh` creates (scripts/test.sh sets it); without it the test
+# fails with that advice instead of being skipped.
+set(ML_VENV_PYTHON ${CMAKE_BINARY_DIR}/venv/bin/python)
+add_test(NAME refcheck.direct
+         COMMAND sh -c "if [ ! -x \"$0\" ]; then echo \"refcheck.direct: no Python venv ($0); run scripts/test.sh or MANYLIGHTS_PYTHON=ON scripts/setup.sh with BUILD_DIR=${CMAKE_BINARY_DIR}\" >&2; exit 1; fi; exec \"$0\" \"$@\""
+                 ${ML_VENV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck/test_direct_consistency.py
+                 $<TARGET_FILE:manylights> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/refcheck-out/direct)
+set_tests_properties(refcheck.direct PROPERTIES LABELS reference TIMEOUT 300)

@@ -1,0 +1,807 @@
+#!/usr/bin/env python3
+"""Ground-truth renders of a manylights scene with Mitsuba 3 (unbiased path tracing).
+
+    reference.py SCENE.json -o OUT_PREFIX [--size WxH] [--spp N] [--depth direct|onebounce|full|all|LIST]
+                 [--seed S] [--chunk N] [--variant V] [--exr-layers both|default|named]
+
+The scene JSON is parsed here, independently of the C++ loader (that independence is the point: the reference
+checks our loader, transforms and units), and the Mitsuba scene is built in memory. glTF files are read by the
+small numpy reader below (not Mitsuba's, which has none), including node transforms, base colour factor and
+texture, and emissive factor x KHR_materials_emissive_strength.
+
+Depths ("bounces" count surface interactions after the camera ray's first hit):
+  direct     emitted radiance seen directly + direct light from every emitter (Mitsuba path, max_depth 2)
+  onebounce  + light reflected once more (max_depth 3)
+  full       all bounces (max_depth -1, Russian roulette off: rr_depth 1000)
+  indirect   full - direct, written whenever both are rendered; both use the same seed per chunk so their
+             common noise cancels
+  all        direct, onebounce, full (and so indirect)
+A comma list (e.g. "direct,full") renders several.
+
+Outputs: OUT_PREFIX.<depth>.exr (float32 RGB, ZIP; channels R,G,B and the same as layer "<depth>.R/G/B" so that
+`manylights compare ours.exr OUT_PREFIX.direct.exr --layer direct` works) and OUT_PREFIX.json (command line, spp,
+seed, size, Mitsuba version, variant, wall time).
+
+Note: FLIP's own EXR reader corrupts rows of EXR files written by Mitsuba: always pass numpy arrays to FLIP
+(scripts/metrics.py does).
+
+Exit status: 0 success, 1 runtime failure, 2 bad input (one line naming the file and the JSON path).
+"""
+from __future__ import annotations
+
+import argparse
+import base64
+import json
+import math
+import os
+import struct
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+DEPTHS = {"direct": 2, "onebounce": 3, "full": -1}
+RR_DEPTH = 1000  # no Russian roulette before this many bounces
+
+
+class InputError(Exception):
+    """Bad input: reported as 'file: /json/path: message', exit status 2."""
+
+    def __init__(self, file, path, message):
+        super().__init__(f"{file}: {path}: {message}" if path else f"{file}: {message}")
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Strict JSON access (every key must be known; wrong types are errors naming the JSON path)
+
+
+class Node:
+    def __init__(self, value, file, path=""):
+        self.value, self.file, self.path = value, file, path
+
+    def fail(self, message):
+        raise InputError(self.file, self.path or "/", message)
+
+    def child(self, key):
+        return Node(self.value[key], self.file, f"{self.path}/{key}")
+
+    def obj(self):
+        if not isinstance(self.value, dict):
+            self.fail("expected an object")
+        return self
+
+    def allow(self, keys):
+        self.obj()
+        for k in self.value:
+            if k not in keys:
+                Node(None, self.file, f"{self.path}/{k}").fail(f"unknown key (expected one of: {', '.join(keys)})")
+
+    def has(self, key):
+        return isinstance(self.value, dict) and key in self.value
+
+    def get(self, key, required=True):
+        if not self.has(key):
+            if required:
+                self.fail(f"missing key \"{key}\"")
+            return None
+        return self.child(key)
+
+    def number(self, lo=-math.inf, hi=math.inf, lo_open=False):
+        v = self.value
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            self.fail("expected a number")
+        if v < lo or v > hi or (lo_open and v == lo):
+            self.fail(f"{v} out of range ({'(' if lo_open else '['}{lo}, {hi}])")
+        return float(v)
+
+    def numbers(self, n, lo=-math.inf, hi=math.inf, lo_open=False):
+        if not isinstance(self.value, list) or len(self.value) != n:
+            self.fail(f"expected {n} numbers")
+        return np.array([self.child(i).number(lo, hi, lo_open) for i in range(n)], dtype=np.float64)
+
+    def string(self):
+        if not isinstance(self.value, str):
+            self.fail("expected a string")
+        return self.value
+
+    def boolean(self):
+        if not isinstance(self.value, bool):
+            self.fail("expected true or false")
+        return self.value
+
+    def integer(self, lo, hi):
+        v = self.value
+        if isinstance(v, bool) or not isinstance(v, int):
+            self.fail("expected an integer")
+        if v < lo or v > hi:
+            self.fail(f"{v} out of range [{lo}, {hi}]")
+        return v
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Transforms (4x4, column vectors, float64)
+
+
+def translate(t):
+    m = np.eye(4)
+    m[:3, 3] = t
+    return m
+
+
+def scale(s):
+    return np.diag([s[0], s[1], s[2], 1.0])
+
+
+def rotate(axis, angle_deg):
+    """Right-handed rotation about `axis` (as glm::rotate)."""
+    a = np.asarray(axis, np.float64)
+    n = np.linalg.norm(a)
+    if n == 0:
+        raise ValueError("zero rotation axis")
+    x, y, z = a / n
+    t = math.radians(angle_deg)
+    c, s = math.cos(t), math.sin(t)
+    C = 1 - c
+    m = np.eye(4)
+    m[:3, :3] = [[c + x * x * C, x * y * C - z * s, x * z * C + y * s],
+                 [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
+                 [z * x * C - y * s, z * y * C + x * s, c + z * z * C]]
+    return m
+
+
+def quat_to_matrix(q):
+    x, y, z, w = q
+    m = np.eye(4)
+    m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+    return m
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# The scene description (independent of Mitsuba)
+
+
+class Material:
+    def __init__(self, albedo, emission=None, texture=None):
+        self.albedo = np.asarray(albedo, np.float64)  # linear RGB
+        self.emission = None if emission is None or not np.any(np.asarray(emission) > 0) else np.asarray(emission)
+        self.texture = texture  # HxWx3 float32 linear (already multiplied by the factor), or None
+
+
+class Shape:
+    """kind: rectangle | cube | sphere | mesh. to_world (4x4) for the analytic ones; mesh arrays for meshes."""
+
+    def __init__(self, kind, name, material, to_world=None, positions=None, normals=None, uvs=None, faces=None):
+        self.kind, self.name, self.material, self.to_world = kind, name, material, to_world
+        self.positions, self.normals, self.uvs, self.faces = positions, normals, uvs, faces
+
+
+class Spot:
+    def __init__(self, name, position, direction, intensity, cutoff_deg, beam_deg):
+        self.name, self.position, self.direction = name, position, direction
+        self.intensity, self.cutoff_deg, self.beam_deg = intensity, cutoff_deg, beam_deg
+
+
+class Scene:
+    def __init__(self):
+        self.camera = None  # dict position, target, up, fov_y_deg
+        self.size = (512, 512)
+        self.shapes: list[Shape] = []
+        self.spots: list[Spot] = []
+
+
+def parse_transform(node: Node):
+    node.allow(["translate", "rotate_deg", "scale"])
+    m = np.eye(4)
+    t = node.get("translate", False)
+    if t is not None:
+        m = m @ translate(t.numbers(3))
+    r = node.get("rotate_deg", False)
+    if r is not None:
+        v = r.numbers(4)
+        if np.linalg.norm(v[:3]) == 0:
+            r.fail("rotation axis is zero")
+        m = m @ rotate(v[:3], v[3])
+    s = node.get("scale", False)
+    sv = np.ones(3)
+    if s is not None:
+        if isinstance(s.value, list):
+            sv = s.numbers(3, 0, math.inf, lo_open=True)
+        else:
+            sv = np.full(3, s.number(0, math.inf, lo_open=True))
+        m = m @ scale(sv)
+    return m, sv
+
+
+def parse_material(node: Node):
+    node.allow(["albedo", "emission"])
+    albedo = node.get("albedo").numbers(3, 0, 1)
+    e = node.get("emission", False)
+    return Material(albedo, e.numbers(3, 0) if e is not None else None)
+
+
+def parse_scene(path: Path) -> Scene:
+    try:
+        doc = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InputError(path, "", "file not found")
+    except json.JSONDecodeError as e:
+        raise InputError(path, "", f"invalid JSON: {e}")
+    root = Node(doc, path)
+    root.allow(["version", "camera", "materials", "objects", "lights", "render"])
+    if root.get("version").integer(1, 1) != 1:
+        root.fail("unsupported version")
+    scene = Scene()
+
+    cam = root.get("camera")
+    cam.allow(["position", "target", "up", "fov_y_deg"])
+    scene.camera = {"position": cam.get("position").numbers(3), "target": cam.get("target").numbers(3),
+                    "up": cam.get("up").numbers(3), "fov_y_deg": cam.get("fov_y_deg").number(0, 180, True)}
+
+    materials = {}
+    if root.has("materials"):
+        mats = root.get("materials").obj()
+        for name in mats.value:
+            materials[name] = parse_material(mats.child(name))
+
+    if root.has("render"):
+        render = root.get("render").obj()
+        # Only render.size matters to the reference; technique settings (direct.*, light_shadow.*, ...) are ours.
+        size_node = None
+        for k in render.value:
+            if k in ("size", "render.size"):
+                size_node = render.child(k)
+        if size_node is not None:
+            w, h = size_node.numbers(2, 1, 16384)
+            scene.size = (int(w), int(h))
+
+    objects = root.get("objects", False)
+    if objects is not None:
+        if not isinstance(objects.value, list):
+            objects.fail("expected an array")
+        for i in range(len(objects.value)):
+            parse_object(objects.child(i), materials, scene, path)
+
+    lights = root.get("lights", False)
+    if lights is not None:
+        if not isinstance(lights.value, list):
+            lights.fail("expected an array")
+        if len(lights.value) > 8:
+            lights.fail("at most 8 lights")
+        for i in range(len(lights.value)):
+            ln = lights.child(i)
+            ln.allow(["type", "name", "position", "direction", "target", "intensity", "cutoff_angle_deg",
+                      "beam_width_deg"])
+            if ln.get("type").string() != "spot":
+                ln.child("type").fail("unknown light type (expected \"spot\")")
+            pos = ln.get("position").numbers(3)
+            if ln.has("direction") == ln.has("target"):
+                ln.fail("give exactly one of \"direction\" and \"target\"")
+            d = ln.get("direction").numbers(3) if ln.has("direction") else ln.get("target").numbers(3) - pos
+            if np.linalg.norm(d) == 0:
+                ln.fail("zero direction")
+            cutoff = ln.get("cutoff_angle_deg").number(0, 85, lo_open=True)
+            beam = ln.get("beam_width_deg").number(0, cutoff)
+            name = ln.get("name").string() if ln.has("name") else f"light{i}"
+            scene.spots.append(Spot(name, pos, d / np.linalg.norm(d), ln.get("intensity").numbers(3, 0), cutoff,
+                                    beam))
+    return scene
+
+
+def parse_object(on: Node, materials, scene: Scene, scene_file: Path):
+    on.obj()
+    kind = on.get("type").string()
+    common = ["type", "name", "material", "transform"]
+    extra = {"quad": ["size"], "box": ["size"], "sphere": ["radius", "subdivisions", "inward"], "gltf": ["file"]}
+    if kind not in extra:
+        on.child("type").fail(f"unknown object type \"{kind}\" (expected quad, box, sphere or gltf)")
+    on.allow(common + extra[kind])
+    name = on.get("name").string() if on.has("name") else on.path
+    m, sv = (parse_transform(on.get("transform")) if on.has("transform") else (np.eye(4), np.ones(3)))
+    mat = None
+    if on.has("material"):
+        mn = on.get("material")
+        mname = mn.string()
+        if mname not in materials:
+            mn.fail(f"unknown material \"{mname}\"")
+        mat = materials[mname]
+    elif kind != "gltf":
+        on.fail("missing key \"material\"")
+
+    if kind == "quad":
+        w, h = on.get("size").numbers(2, 0, math.inf, lo_open=True)
+        scene.shapes.append(Shape("rectangle", name, mat, m @ scale([w / 2, h / 2, 1])))
+    elif kind == "box":
+        s = on.get("size").numbers(3, 0, math.inf, lo_open=True)
+        scene.shapes.append(Shape("cube", name, mat, m @ scale(s / 2)))
+    elif kind == "sphere":
+        r = on.get("radius").number(0, math.inf, lo_open=True)
+        subdiv = on.get("subdivisions").integer(0, 7) if on.has("subdivisions") else 4
+        if on.has("inward"):
+            on.get("inward").boolean()  # normals only: irrelevant for two-sided diffuse
+        if np.allclose(sv, sv[0]):
+            scene.shapes.append(Shape("sphere", name, mat, m @ scale([r, r, r])))
+        else:  # Mitsuba's sphere allows no non-uniform scale: an icosphere mesh (finer than ours) instead
+            p, f = icosphere(max(subdiv, 6))
+            pw = (m @ np.c_[p * r, np.ones(len(p))].T).T[:, :3]
+            nw = (np.linalg.inv(m[:3, :3]).T @ p.T).T
+            scene.shapes.append(Shape("mesh", name, mat, positions=pw, normals=nw, faces=f))
+    else:
+        f = on.get("file")
+        gltf_path = (scene_file.parent / f.string()).resolve()
+        if not gltf_path.exists():
+            f.fail(f"file not found: {gltf_path}")
+        try:
+            shapes = read_gltf(gltf_path, m, mat)
+        except InputError:
+            raise
+        except (KeyError, TypeError, ValueError, IndexError, struct.error) as e:
+            raise InputError(gltf_path, "", f"malformed glTF ({type(e).__name__}: {e})")
+        scene.shapes.extend(shapes)
+
+
+def icosphere(levels):
+    t = (1 + 5 ** 0.5) / 2
+    v = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t],
+         [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]]
+    f = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6],
+         [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10],
+         [8, 6, 7], [9, 8, 1]]
+    v = [np.array(p, np.float64) / np.linalg.norm(p) for p in v]
+    for _ in range(levels):
+        cache, nf = {}, []
+
+        def mid(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in cache:
+                p = v[a] + v[b]
+                v.append(p / np.linalg.norm(p))
+                cache[key] = len(v) - 1
+            return cache[key]
+
+        for a, b, c in f:
+            ab, bc, ca = mid(a, b), mid(b, c), mid(c, a)
+            nf += [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
+        f = nf
+    return np.array(v), np.array(f, np.uint32)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# A small glTF 2.0 reader (numpy)
+
+_COMPONENT = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
+_NCOMP = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+
+
+class Gltf:
+    def __init__(self, path: Path):
+        self.path = path
+        data = path.read_bytes()
+        self.bin = None
+        if data[:4] == b"glTF":
+            _, _, length = struct.unpack_from("<III", data, 0)
+            off, doc = 12, None
+            while off < min(length, len(data)):
+                clen, ctype = struct.unpack_from("<II", data, off)
+                chunk = data[off + 8: off + 8 + clen]
+                if ctype == 0x4E4F534A:  # JSON
+                    doc = json.loads(chunk.decode("utf-8"))
+                elif ctype == 0x004E4942:  # BIN
+                    self.bin = chunk
+                off += 8 + clen
+            if doc is None:
+                self.fail("", "GLB without a JSON chunk")
+            self.doc = doc
+        else:
+            try:
+                self.doc = json.loads(data.decode("utf-8"))
+            except (UnicodeDecodeError, json.JSONDecodeError) as e:
+                self.fail("", f"invalid glTF JSON: {e}")
+        self._buffers = {}
+
+    def fail(self, jpath, message):
+        raise InputError(self.path, jpath, message)
+
+    def item(self, kind, index):
+        arr = self.doc.get(kind, [])
+        if not isinstance(index, int) or index < 0 or index >= len(arr):
+            self.fail(f"/{kind}/{index}", "index out of range")
+        return arr[index]
+
+    def uri_bytes(self, uri, jpath):
+        if uri.startswith("data:"):
+            return base64.b64decode(uri.split(",", 1)[1])
+        from urllib.parse import unquote
+        p = self.path.parent / unquote(uri)
+        if not p.exists():
+            self.fail(jpath, f"file not found: {p}")
+        return p.read_bytes()
+
+    def buffer(self, index):
+        if index not in self._buffers:
+            b = self.item("buffers", index)
+            if "uri" in b:
+                self._buffers[index] = self.uri_bytes(b["uri"], f"/buffers/{index}/uri")
+            elif self.bin is not None and index == 0:
+                self._buffers[index] = self.bin
+            else:
+                self.fail(f"/buffers/{index}", "buffer without uri and no GLB BIN chunk")
+        return self._buffers[index]
+
+    def buffer_view_bytes(self, index):
+        bv = self.item("bufferViews", index)
+        data = self.buffer(bv["buffer"])
+        off = bv.get("byteOffset", 0)
+        return data[off: off + bv["byteLength"]], bv.get("byteStride")
+
+    def accessor(self, index):
+        """Returns an (count, ncomp) float64 or integer array."""
+        a = self.item("accessors", index)
+        jpath = f"/accessors/{index}"
+        if "sparse" in a:
+            self.fail(jpath + "/sparse", "sparse accessors are not supported by the reference exporter")
+        dtype = np.dtype(_COMPONENT[a["componentType"]]).newbyteorder("<")
+        n = _NCOMP[a["type"]]
+        count = a["count"]
+        if "bufferView" not in a:
+            out = np.zeros((count, n), dtype)
+        else:
+            data, stride = self.buffer_view_bytes(a["bufferView"])
+            off = a.get("byteOffset", 0)
+            elem = dtype.itemsize * n
+            stride = stride or elem
+            if off + stride * (count - 1) + elem > len(data):
+                self.fail(jpath, "accessor runs past its buffer view")
+            raw = np.frombuffer(data, np.uint8, count=stride * (count - 1) + elem if count else 0, offset=off)
+            if count:
+                rows = np.lib.stride_tricks.as_strided(raw, shape=(count, elem), strides=(stride, 1))
+                out = np.ascontiguousarray(rows).view(dtype).reshape(count, n)
+            else:
+                out = np.zeros((0, n), dtype)
+        if a.get("normalized", False):
+            info = np.iinfo(dtype)
+            return np.maximum(out.astype(np.float64) / info.max, -1.0)
+        return out
+
+    def node_matrix(self, node):
+        if "matrix" in node:
+            return np.array(node["matrix"], np.float64).reshape(4, 4).T  # column-major
+        m = np.eye(4)
+        if "translation" in node:
+            m = m @ translate(node["translation"])
+        if "rotation" in node:
+            m = m @ quat_to_matrix(node["rotation"])
+        if "scale" in node:
+            m = m @ scale(node["scale"])
+        return m
+
+
+def read_gltf(path: Path, object_matrix, override: Material | None):
+    g = Gltf(path)
+    doc = g.doc
+    materials_cache = {}
+
+    def material(index):
+        if override is not None:
+            return override
+        if index is None:
+            return Material([1, 1, 1])
+        if index in materials_cache:
+            return materials_cache[index]
+        gm = g.item("materials", index)
+        pbr = gm.get("pbrMetallicRoughness", {})
+        factor = np.array(pbr.get("baseColorFactor", [1, 1, 1, 1]), np.float64)[:3]
+        emission = np.array(gm.get("emissiveFactor", [0, 0, 0]), np.float64)
+        strength = gm.get("extensions", {}).get("KHR_materials_emissive_strength", {}).get("emissiveStrength", 1.0)
+        emission = emission * float(strength)
+        texture = None
+        if "baseColorTexture" in pbr:
+            ti = pbr["baseColorTexture"]
+            tex = g.item("textures", ti["index"])
+            if "source" in tex:
+                img = g.item("images", tex["source"])
+                if "uri" in img:
+                    blob = g.uri_bytes(img["uri"], f"/images/{tex['source']}/uri")
+                else:
+                    blob, _ = g.buffer_view_bytes(img["bufferView"])
+                texture = decode_srgb_image(blob) * factor.astype(np.float32)
+        m = Material(factor, emission, texture)
+        materials_cache[index] = m
+        return m
+
+    shapes = []
+
+    def visit(ni, parent, depth):
+        if depth > 64:
+            g.fail(f"/nodes/{ni}", "node hierarchy too deep (a cycle?)")
+        node = g.item("nodes", ni)
+        world = parent @ g.node_matrix(node)
+        if "mesh" in node:
+            mesh = g.item("meshes", node["mesh"])
+            for pi, prim in enumerate(mesh.get("primitives", [])):
+                jp = f"/meshes/{node['mesh']}/primitives/{pi}"
+                if prim.get("mode", 4) != 4:
+                    print(f"warning: {path}: {jp}: skipping a primitive that is not triangles", file=sys.stderr)
+                    continue
+                attrs = prim["attributes"]
+                if "POSITION" not in attrs:
+                    g.fail(jp, "primitive without POSITION")
+                pos = g.accessor(attrs["POSITION"]).astype(np.float64)
+                nrm = g.accessor(attrs["NORMAL"]).astype(np.float64) if "NORMAL" in attrs else None
+                uv = g.accessor(attrs["TEXCOORD_0"]).astype(np.float64) if "TEXCOORD_0" in attrs else None
+                if "indices" in prim:
+                    idx = g.accessor(prim["indices"]).reshape(-1).astype(np.int64)
+                else:
+                    idx = np.arange(len(pos), dtype=np.int64)
+                idx = idx[: len(idx) // 3 * 3]
+                if len(idx) and (idx.min() < 0 or idx.max() >= len(pos)):
+                    g.fail(jp + "/indices", "index out of range")
+                mat = material(prim.get("material"))
+                if mat.texture is None:
+                    uv = None
+                pw = (world @ np.c_[pos, np.ones(len(pos))].T).T[:, :3]
+                nw = None
+                if nrm is not None:
+                    nw = (np.linalg.inv(world[:3, :3]).T @ nrm.T).T
+                    ln = np.linalg.norm(nw, axis=1, keepdims=True)
+                    nw = nw / np.where(ln > 0, ln, 1)
+                shapes.append(Shape("mesh", f"{mesh.get('name', 'mesh')}_{ni}_{pi}", mat, positions=pw,
+                                    normals=nw, uvs=uv, faces=idx.reshape(-1, 3).astype(np.uint32)))
+        for c in node.get("children", []):
+            visit(c, world, depth + 1)
+
+    if "scenes" in doc and doc["scenes"]:
+        roots = g.item("scenes", doc.get("scene", 0)).get("nodes", [])
+    else:
+        children = {c for n in doc.get("nodes", []) for c in n.get("children", [])}
+        roots = [i for i in range(len(doc.get("nodes", []))) if i not in children]
+    for r in roots:
+        visit(r, object_matrix, 0)
+    return shapes
+
+
+def decode_srgb_image(blob: bytes) -> np.ndarray:
+    """PNG/JPEG bytes -> HxWx3 float32 linear RGB (sRGB decoded); row 0 = image top (glTF uv v=0)."""
+    import mitsuba as mi
+    with tempfile.NamedTemporaryFile(suffix=".img", delete=False) as f:
+        f.write(blob)
+        name = f.name
+    try:
+        bmp = mi.Bitmap(name)
+    finally:
+        os.unlink(name)
+    bmp = bmp.convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.Float32, srgb_gamma=False)
+    return np.array(bmp, dtype=np.float32).reshape(bmp.height(), bmp.width(), 3)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Mitsuba scene
+
+
+def choose_variant(requested=None):
+    import mitsuba as mi
+    if "DRJIT_LIBLLVM_PATH" not in os.environ:
+        for cand in ("/usr/lib/x86_64-linux-gnu/libLLVM-19.so", "/usr/lib/llvm-19/lib/libLLVM-19.so",
+                     "/usr/lib/aarch64-linux-gnu/libLLVM-19.so", "/usr/lib/llvm-19/lib/libLLVM.so.1"):
+            if os.path.exists(cand):
+                os.environ["DRJIT_LIBLLVM_PATH"] = cand
+                break
+    order = [requested] if requested else ["llvm_ad_rgb", "scalar_rgb"]
+    for v in order:
+        try:
+            mi.set_variant(v)
+            if v.startswith("llvm"):
+                import drjit as dr
+                _ = dr.llvm.Float([1.0]) + 1.0  # forces the LLVM backend to initialise
+                dr.eval(_)
+            return v
+        except Exception as e:  # noqa: BLE001
+            if requested:
+                raise
+            print(f"warning: Mitsuba variant {v} unavailable ({e}); falling back to scalar_rgb (slow). "
+                  f"Install Debian's libllvm19 and set DRJIT_LIBLLVM_PATH.", file=sys.stderr)
+    raise RuntimeError("no Mitsuba variant could be loaded")
+
+
+def to_mi_transform(m):
+    import mitsuba as mi
+    return mi.ScalarTransform4f(np.asarray(m, np.float64).tolist())
+
+
+def bsdf_dict(mat: Material):
+    import mitsuba as mi
+    if mat.texture is not None:
+        refl = {"type": "bitmap", "bitmap": mi.Bitmap(np.ascontiguousarray(mat.texture, np.float32)), "raw": True,
+                "filter_type": "bilinear", "wrap_mode": "repeat"}
+    else:
+        refl = {"type": "rgb", "value": mat.albedo.tolist()}
+    return {"type": "twosided", "material": {"type": "diffuse", "reflectance": refl}}
+
+
+def build_mitsuba_scene(scene: Scene, size, spp_per_pass):
+    import mitsuba as mi
+    w, h = size
+    c = scene.camera
+    d = {"type": "scene"}
+    d["sensor"] = {
+        "type": "perspective", "fov_axis": "y", "fov": c["fov_y_deg"],
+        "to_world": mi.ScalarTransform4f().look_at(origin=c["position"].tolist(), target=c["target"].tolist(),
+                                                   up=c["up"].tolist()),
+        "film": {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": "box"}, "pixel_format": "rgb",
+                 "component_format": "float32"},
+        "sampler": {"type": "independent", "sample_count": spp_per_pass},
+    }
+    d["integrator"] = {"type": "path", "max_depth": -1, "rr_depth": RR_DEPTH, "hide_emitters": False}
+    for i, s in enumerate(scene.shapes):
+        key = f"shape{i:04d}"
+        if s.kind == "mesh":
+            d[key] = make_mesh(s, key)
+            continue
+        sd = {"type": s.kind, "to_world": to_mi_transform(s.to_world), "bsdf": bsdf_dict(s.material)}
+        if s.material.emission is not None:
+            sd["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": s.material.emission.tolist()}}
+        d[key] = sd
+    for i, sp in enumerate(scene.spots):
+        up = [0.0, 1.0, 0.0] if abs(sp.direction[1]) < 0.9 else [1.0, 0.0, 0.0]
+        d[f"spot{i}"] = {
+            "type": "spot", "intensity": {"type": "rgb", "value": sp.intensity.tolist()},
+            "cutoff_angle": sp.cutoff_deg, "beam_width": sp.beam_deg,
+            "to_world": mi.ScalarTransform4f().look_at(origin=sp.position.tolist(),
+                                                       target=(sp.position + sp.direction).tolist(), up=up),
+        }
+    return mi.load_dict(d)
+
+
+def make_mesh(s: Shape, key):
+    import mitsuba as mi
+    props = mi.Properties()
+    props["bsdf"] = mi.load_dict(bsdf_dict(s.material))
+    if s.material.emission is not None:
+        props["emitter"] = mi.load_dict({"type": "area",
+                                         "radiance": {"type": "rgb", "value": s.material.emission.tolist()}})
+    has_n = s.normals is not None
+    has_uv = s.uvs is not None
+    mesh = mi.Mesh(key, len(s.positions), len(s.faces), props=props, has_vertex_normals=has_n,
+                   has_vertex_texcoords=has_uv)
+    p = mi.traverse(mesh)
+
+    def put(name, arr, dtype):
+        p[name] = type(p[name])(np.ascontiguousarray(arr, dtype).reshape(-1))
+
+    put("vertex_positions", s.positions, np.float32)
+    put("faces", s.faces, np.uint32)
+    if has_n:
+        put("vertex_normals", s.normals, np.float32)
+    if has_uv:
+        put("vertex_texcoords", s.uvs, np.float32)  # glTF v=0 is the image top, as Mitsuba's bitmap row 0
+    p.update()
+    return mesh
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# EXR output
+
+
+def write_exr(path: Path, rgb: np.ndarray, layer: str | None, default_layer=True):
+    import OpenEXR
+    rgb = np.ascontiguousarray(rgb, np.float32)
+    if not np.all(np.isfinite(rgb)):
+        raise RuntimeError(f"{path}: refusing to write NaN/Inf")
+    channels = {}
+    if default_layer:
+        channels["RGB"] = rgb
+    if layer:
+        channels[layer] = rgb.copy()  # written as <layer>.R, <layer>.G, <layer>.B
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    tmp = path.with_name(path.name + ".tmp.exr")
+    with OpenEXR.File(header, channels) as f:
+        f.write(str(tmp))
+    os.replace(tmp, path)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+
+
+def parse_size(text):
+    try:
+        w, h = text.lower().split("x")
+        w, h = int(w), int(h)
+        assert 0 < w <= 16384 and 0 < h <= 16384
+        return w, h
+    except Exception:  # noqa: BLE001
+        raise argparse.ArgumentTypeError(f"expected WxH, got {text!r}")
+
+
+def progress(done, total, t0, label):
+    n = 30
+    k = int(n * done / max(total, 1))
+    el = time.time() - t0
+    eta = el / done * (total - done) if done else 0
+    sys.stderr.write(f"\r{label} [{'#' * k}{'.' * (n - k)}] {done}/{total} spp  {el:6.1f} s  eta {eta:6.1f} s ")
+    if done >= total:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("scene", type=Path)
+    ap.add_argument("-o", "--out", required=True, help="output prefix: PREFIX.<depth>.exr and PREFIX.json")
+    ap.add_argument("--size", type=parse_size, help="WxH (default: the scene's render.size)")
+    ap.add_argument("--spp", type=int, default=256)
+    ap.add_argument("--depth", default="direct", help="direct|onebounce|full|all or a comma list")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--chunk", type=int, default=64, help="samples per pixel per pass")
+    ap.add_argument("--variant", help="Mitsuba variant (default llvm_ad_rgb, falling back to scalar_rgb)")
+    ap.add_argument("--exr-layers", choices=["both", "default", "named"], default="both",
+                    help="channels R,G,B and/or <depth>.R,G,B")
+    ap.add_argument("--quiet", action="store_true")
+    args = ap.parse_args(argv)
+
+    depths = ["direct", "onebounce", "full"] if args.depth == "all" else args.depth.split(",")
+    for dname in depths:
+        if dname not in DEPTHS:
+            ap.error(f"unknown depth {dname!r} (expected direct, onebounce, full, all)")
+    if args.spp <= 0 or args.chunk <= 0:
+        ap.error("--spp and --chunk must be positive")
+
+    try:
+        scene = parse_scene(args.scene)
+    except InputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+    t_start = time.time()
+    variant = choose_variant(args.variant)
+    import mitsuba as mi
+    size = args.size or scene.size
+    chunks = []
+    left = args.spp
+    while left > 0:
+        chunks.append(min(args.chunk, left))
+        left -= chunks[-1]
+    mscene = build_mitsuba_scene(scene, size, args.chunk)
+    integrators = {dn: mi.load_dict({"type": "path", "max_depth": DEPTHS[dn], "rr_depth": RR_DEPTH,
+                                     "hide_emitters": False}) for dn in depths}
+    acc = {dn: np.zeros((size[1], size[0], 3), np.float64) for dn in depths}
+    t0 = time.time()
+    done = 0
+    for ci, n in enumerate(chunks):
+        seed = (args.seed * 1000003 + ci) & 0xFFFFFFFF  # same seed for every depth: common noise cancels
+        for dn in depths:
+            img = mi.render(mscene, integrator=integrators[dn], spp=n, seed=seed)
+            acc[dn] += np.array(img, dtype=np.float64)[..., :3] * n
+        done += n
+        if not args.quiet:
+            progress(done, args.spp, t0, args.out)
+    images = {dn: acc[dn] / args.spp for dn in depths}
+    if "direct" in images and "full" in images:
+        images["indirect"] = images["full"] - images["direct"]
+    wall = time.time() - t_start
+
+    prefix = Path(args.out)
+    prefix.parent.mkdir(parents=True, exist_ok=True)
+    files = {}
+    for dn, img in images.items():
+        f = prefix.with_name(prefix.name + f".{dn}.exr")
+        write_exr(f, img, dn if args.exr_layers != "default" else None, default_layer=args.exr_layers != "named")
+        files[dn] = str(f)
+    meta = {
+        "command": [sys.executable] + sys.argv if argv is None else ["reference.py"] + list(argv),
+        "scene": str(args.scene), "size": list(size), "spp": args.spp, "chunk": args.chunk, "seed": args.seed,
+        "depths": list(images), "max_depth": {dn: DEPTHS[dn] for dn in depths}, "rr_depth": RR_DEPTH,
+        "mitsuba_version": mi.__version__, "variant": variant, "wall_time_s": round(wall, 3),
+        "render_time_s": round(time.time() - t0, 3), "files": files,
+        "sum": {dn: float(img.sum()) for dn, img in images.items()},
+    }
+    prefix.with_name(prefix.name + ".json").write_text(json.dumps(meta, indent=2) + "\n")
+    if not args.quiet:
+        print(f"wrote {', '.join(files.values())} ({wall:.1f} s, {variant})", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
