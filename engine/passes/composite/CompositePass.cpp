@@ -34,15 +34,8 @@ std::vector<std::string> CompositePass::reads() const {
 }
 
 void CompositePass::setup(const FrameContext& c) {
-  const glm::ivec2 size{c.camera.width, c.camera.height};
-  if (size != mSize) {
-    mSize = size;
-    mCombined = gl::Texture(gl::Format::RGBA32F, size.x, size.y, 0, gl::Filter::Nearest, "composite.combined");
-    mFramebuffer = gl::Framebuffer("composite");
-    mFramebuffer.attach(mCombined, 0);
-    mFramebuffer.finish(1, "composite");
-  }
-  c.resources.put("composite.combined", &mCombined);
+  mTarget.resize({c.camera.width, c.camera.height}, gl::Format::RGBA32F, "composite.combined");
+  c.resources.put("composite.combined", &mTarget.texture());
 }
 
 void CompositePass::execute(const FrameContext& c) {
@@ -53,8 +46,8 @@ void CompositePass::execute(const FrameContext& c) {
     c.resources.get(name).bind(kFirstInputUnit + unsigned(count));
     ++count;
   }
-  mFramebuffer.bind();
-  gl::setViewport(0, 0, mSize.x, mSize.y);
+  mTarget.framebuffer().bind();
+  gl::setViewport(0, 0, mTarget.size().x, mTarget.size().y);
   mProgram.use();
   mProgram.set("uInputCount", count);
   gl::drawFullscreenTriangle();

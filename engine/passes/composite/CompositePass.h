@@ -4,6 +4,7 @@
 // does not have (a scene without lights has no direct.radiance) are simply not summed.
 #include "gl/Program.h"
 #include "passes/Pass.h"
+#include "passes/common/ScreenTarget.h"
 
 namespace ml {
 
@@ -22,9 +23,7 @@ class CompositePass final : public Pass {
 
  private:
   gl::Program mProgram;
-  gl::Texture mCombined;
-  gl::Framebuffer mFramebuffer;
-  glm::ivec2 mSize{0};
+  ScreenTarget mTarget;
 };
 
 }  // namespace ml

@@ -22,16 +22,9 @@ DirectPass::DirectPass()
                "", "direct") {}
 
 void DirectPass::setup(const FrameContext& c) {
-  const glm::ivec2 size{c.camera.width, c.camera.height};
-  if (size != mSize) {
-    mSize = size;
-    mRadiance = gl::Texture(gl::Format::RGBA32F, size.x, size.y, 0, gl::Filter::Nearest, "direct.radiance");
-    mFramebuffer = gl::Framebuffer("direct");
-    mFramebuffer.attach(mRadiance, 0);
-    mFramebuffer.finish(1, "direct");
-  }
+  mTarget.resize({c.camera.width, c.camera.height}, gl::Format::RGBA32F, "direct.radiance");
   if (!mLights.id()) mLights = gl::Buffer(sizeof(gpu::SpotLightBlockGpu), nullptr, "direct lights");
-  c.resources.put("direct.radiance", &mRadiance);
+  c.resources.put("direct.radiance", &mTarget.texture());
 }
 
 void DirectPass::execute(const FrameContext& c) {
@@ -42,8 +35,8 @@ void DirectPass::execute(const FrameContext& c) {
   c.resources.get("gbuffer.normal").bind(ML_UNIT_GBUFFER_NORMAL);
   c.resources.get("gbuffer.albedo").bind(ML_UNIT_GBUFFER_ALBEDO);
   c.resources.get("light_shadow.distance").bind(ML_UNIT_SHADOW_DISTANCE);
-  mFramebuffer.bind();
-  gl::setViewport(0, 0, mSize.x, mSize.y);
+  mTarget.framebuffer().bind();
+  gl::setViewport(0, 0, mTarget.size().x, mTarget.size().y);
   mProgram.use();
   mProgram.set("uShadows", c.settings.getBool("direct.shadows") ? 1 : 0);
   mProgram.set("uShadowBias", c.settings.getFloat("direct.shadow_bias"));

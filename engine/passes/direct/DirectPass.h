@@ -3,6 +3,7 @@
 // and light_shadow.distance; writes direct.radiance (the EXR layer "direct").
 #include "gl/Program.h"
 #include "passes/Pass.h"
+#include "passes/common/ScreenTarget.h"
 
 namespace ml {
 
@@ -21,10 +22,8 @@ class DirectPass final : public Pass {
 
  private:
   gl::Program mProgram;
-  gl::Texture mRadiance;
-  gl::Framebuffer mFramebuffer;
+  ScreenTarget mTarget;
   gl::Buffer mLights;
-  glm::ivec2 mSize{0};
 };
 
 }  // namespace ml

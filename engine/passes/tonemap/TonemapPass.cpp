@@ -79,15 +79,8 @@ bool TonemapPass::reloadShaders() {
 void TonemapPass::setup(const FrameContext& c) {
   const std::string view = c.settings.getEnum("tonemap.view");
   if (view != mView) buildProgram(view);
-  const glm::ivec2 size{c.camera.width, c.camera.height};
-  if (size != mSize) {
-    mSize = size;
-    mDisplay = gl::Texture(gl::Format::RGBA8, size.x, size.y, 0, gl::Filter::Nearest, "tonemap.display");
-    mFramebuffer = gl::Framebuffer("tonemap");
-    mFramebuffer.attach(mDisplay, 0);
-    mFramebuffer.finish(1, "tonemap");
-  }
-  c.resources.put("tonemap.display", &mDisplay);
+  mTarget.resize({c.camera.width, c.camera.height}, gl::Format::RGBA8, "tonemap.display");
+  c.resources.put("tonemap.display", &mTarget.texture());
 }
 
 void TonemapPass::execute(const FrameContext& c) {
@@ -100,8 +93,8 @@ void TonemapPass::execute(const FrameContext& c) {
   if (effective == kLightDistance) input.bind(ML_UNIT_SOURCE_2);
   else input.bind(ML_UNIT_SOURCE);
   for (size_t i = 0; i < mLuts.size(); ++i) mLuts[i].texture.bind(unsigned(ML_UNIT_OCIO_FIRST + i));
-  mFramebuffer.bind();
-  gl::setViewport(0, 0, mSize.x, mSize.y);
+  mTarget.framebuffer().bind();
+  gl::setViewport(0, 0, mTarget.size().x, mTarget.size().y);
   mProgram.use();
   mProgram.set("uMode", int(effective));
   mProgram.set("uExposureScale", std::exp2(c.settings.getFloat("tonemap.exposure")));

@@ -6,6 +6,7 @@
 
 #include "gl/Program.h"
 #include "passes/Pass.h"
+#include "passes/common/ScreenTarget.h"
 
 namespace ml {
 
@@ -25,7 +26,7 @@ class TonemapPass final : public Pass {
   void setup(const FrameContext& context) override;
   void execute(const FrameContext& context) override;
   bool reloadShaders() override;
-  const gl::Framebuffer& framebuffer() const { return mFramebuffer; }
+  const gl::Framebuffer& framebuffer() const { return mTarget.framebuffer(); }
 
  private:
   void buildProgram(const std::string& view);
@@ -37,9 +38,7 @@ class TonemapPass final : public Pass {
   };
   std::vector<Lut> mLuts;
   gl::Program mProgram;
-  gl::Texture mDisplay;
-  gl::Framebuffer mFramebuffer;
-  glm::ivec2 mSize{0};
+  ScreenTarget mTarget;
 };
 
 }  // namespace ml
