@@ -12,38 +12,21 @@
 #include "core/Error.h"
 #include "render/BuiltinProperties.h"
 #include "render/Renderer.h"
+#include "TestSupport.h"
 
 namespace ml::app {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-#define EXPECT_HAS(haystack, needle) EXPECT_PRED_FORMAT2(::testing::IsSubstring, needle, haystack)
 
-class CaptureDir {
+// A scratch folder holding a placeholder scene (only its existence is checked when parsing a capture).
+class CaptureDir : public ml::test::TempDir {
  public:
-  CaptureDir() {
-    std::random_device rd;
-    mPath = fs::temp_directory_path() / ("ml_capture_test_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(mPath);
-    write("scene.json", "{}\n");  // only its existence is checked when parsing a capture
-  }
-  ~CaptureDir() {
-    std::error_code ec;
-    fs::remove_all(mPath, ec);
-  }
-  fs::path write(const std::string& rel, const std::string& text) const {
-    const fs::path p = mPath / rel;
-    fs::create_directories(p.parent_path());
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
-  }
+  CaptureDir() { write("scene.json", "{}\n"); }
   fs::path writeJson(const std::string& rel, const json& j) const { return write(rel, j.dump(2)); }
-  const fs::path& path() const { return mPath; }
-
- private:
-  fs::path mPath;
 };
+
 
 // A minimal valid script around `frames` (and optionally more top-level keys).
 json script(json frames, json extra = json::object()) {

@@ -9,48 +9,16 @@
 
 #include "core/Error.h"
 #include "core/JsonReader.h"
+#include "TestSupport.h"
 
 namespace ml {
 namespace {
 
 namespace fs = std::filesystem;
-#define EXPECT_HAS(haystack, needle) EXPECT_PRED_FORMAT2(::testing::IsSubstring, needle, haystack)
+using JsonTempDir = test::TempDir;
+using test::expectInputError;
 
-class JsonTempDir {
- public:
-  JsonTempDir() {
-    std::random_device rd;
-    mPath = fs::temp_directory_path() / ("ml_json_test_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(mPath);
-  }
-  ~JsonTempDir() {
-    std::error_code ec;
-    fs::remove_all(mPath, ec);
-  }
-  fs::path write(const std::string& name, const std::string& text) const {
-    const fs::path p = mPath / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
-  }
 
- private:
-  fs::path mPath;
-};
-
-// Runs f, which must throw InputError, and returns it.
-template <class F>
-InputError expectInputError(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got: " << e.what();
-    return InputError("", "", "");
-  }
-  ADD_FAILURE() << "expected InputError, nothing thrown";
-  return InputError("", "", "");
-}
 
 TEST(ReadJsonFile, ParsesWithComments) {
   JsonTempDir dir;

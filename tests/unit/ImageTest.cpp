@@ -17,31 +17,14 @@
 #include "image/Image.h"
 #include "image/ImageIO.h"
 #include "image/Metrics.h"
+#include "TestSupport.h"
 
 namespace fs = std::filesystem;
+using ml::test::TempDir;
 using namespace ml;
 
 namespace {
 
-// A fresh directory per test, removed afterwards.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    mPath = fs::path(::testing::TempDir()) /
-            (std::string("ml_image_") + info->test_suite_name() + "_" + info->name());
-    fs::remove_all(mPath);
-    fs::create_directories(mPath);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(mPath, ec);
-  }
-  const fs::path& path() const { return mPath; }
-
- private:
-  fs::path mPath;
-};
 
 ImageLayer makeLayer(const std::string& name, std::vector<std::string> channels, int w, int h,
                      float value = 0.0f) {

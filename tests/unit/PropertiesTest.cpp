@@ -7,26 +7,14 @@
 #include "core/Error.h"
 #include "core/Properties.h"
 #include "render/BuiltinProperties.h"
+#include "TestSupport.h"
 
 namespace ml {
 namespace {
 
 using nlohmann::json;
-#define EXPECT_HAS(haystack, needle) EXPECT_PRED_FORMAT2(::testing::IsSubstring, needle, haystack)
+using test::expectInputError;
 
-template <class F>
-InputError expectInputError(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got: " << e.what();
-    return InputError("", "", "");
-  }
-  ADD_FAILURE() << "expected InputError, nothing thrown";
-  return InputError("", "", "");
-}
 
 // A small registry with one property of each type.
 const PropertyRegistry& localRegistry() {

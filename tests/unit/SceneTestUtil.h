@@ -10,6 +10,7 @@
 
 #include "core/Properties.h"
 #include "scene/Scene.h"
+#include "TestSupport.h"
 
 namespace ml::test {
 
@@ -25,31 +26,6 @@ inline const PropertyRegistry& sceneTestRegistry() {
   return registry;
 }
 
-// A fresh directory under the system temp dir, removed when the object goes away.
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    mPath = std::filesystem::temp_directory_path() /
-            ("ml_scene_test_" + std::to_string(rd()) + std::to_string(rd()));
-    std::filesystem::create_directories(mPath);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(mPath, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return mPath; }
-  std::filesystem::path write(const std::string& name, const std::string& text) const {
-    const auto p = mPath / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
-  }
-
- private:
-  std::filesystem::path mPath;
-};
 
 // Every triangle of `mesh` is counter-clockwise around its vertex normals (edge cross product . normal > 0)
 // unless it has zero area; every normal is unit length.

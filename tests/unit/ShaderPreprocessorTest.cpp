@@ -13,34 +13,18 @@
 
 #include "core/Error.h"
 #include "gl/ShaderPreprocessor.h"
+#include "TestSupport.h"
 
 namespace ml::gl {
 namespace {
 
 namespace fs = std::filesystem;
-#define EXPECT_HAS(haystack, needle) EXPECT_PRED_FORMAT2(::testing::IsSubstring, needle, haystack)
 
-class GlslTree {
- public:
-  GlslTree() {
-    std::random_device rd;
-    mRoot = fs::temp_directory_path() / ("ml_glsl_test_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(mRoot);
-  }
-  ~GlslTree() {
-    std::error_code ec;
-    fs::remove_all(mRoot, ec);
-  }
-  void write(const std::string& rel, const std::string& text) const {
-    const fs::path p = mRoot / rel;
-    fs::create_directories(p.parent_path());
-    std::ofstream(p, std::ios::binary) << text;
-  }
-  const fs::path& root() const { return mRoot; }
-
- private:
-  fs::path mRoot;
+// A scratch glsl/ tree.
+struct GlslTree : ml::test::TempDir {
+  const fs::path& root() const { return path(); }
 };
+
 
 std::vector<std::string> splitLines(const std::string& text) {
   std::vector<std::string> out;
