@@ -14,7 +14,6 @@
 #include "Common.h"
 #include "core/Error.h"
 #include "core/Log.h"
-#include "gl/State.h"
 #include "image/DisplayTransform.h"
 #include "platform/Window.h"
 #include "render/BuiltinProperties.h"
@@ -190,10 +189,7 @@ int viewCommand(int argc, char** argv) {
       writeImageOutput(captureDir / (std::string(name) + ".png"), renderer, {});
       logInfo("saved ", (captureDir / name).string(), ".exr/.png");
     }
-    const glm::ivec2 size = renderer.size();
-    gl::bindDefaultFramebuffer();
-    gl::setViewport(0, 0, fb.x, fb.y);
-    gl::blitToDefaultFramebuffer(renderer.displayFramebuffer(), size.x, size.y, fb.x, fb.y);
+    renderer.presentToDefaultFramebuffer(fb);
     window.swapBuffers();
     ++frames;
     titleTimer += dt;

@@ -190,4 +190,12 @@ const gl::Framebuffer& Renderer::displayFramebuffer() const {
   throw RuntimeError("no tonemap pass");
 }
 
+void Renderer::presentToDefaultFramebuffer(glm::ivec2 windowSize) const {
+  const glm::ivec2 sz = size();
+  gl::bindDefaultFramebuffer();
+  gl::setViewport(0, 0, windowSize.x, windowSize.y);
+  gl::blitToDefaultFramebuffer(displayFramebuffer(), sz.x, sz.y, windowSize.x, windowSize.y);
+  gl::throwOnErrors("presenting the frame");
+}
+
 }  // namespace ml

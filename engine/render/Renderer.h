@@ -47,6 +47,8 @@ class Renderer {
   DisplayImage readDisplay() const;
   // For the viewer: the framebuffer holding the display image (tonemap output), and its size.
   const gl::Framebuffer& displayFramebuffer() const;
+  // For the viewer: scales the display image onto the window's default framebuffer.
+  void presentToDefaultFramebuffer(glm::ivec2 windowSize) const;
   const FrameResources& resources() const { return mResources; }
   const CameraMatrices& camera() const { return mCamera; }
 
