@@ -29,9 +29,8 @@ std::string csvField(const std::string& text) {
 }
 }  // namespace
 
-nlohmann::json runCapture(const CaptureScript& script, const Scene& scene, GlContext& contextRef,
+nlohmann::json runCapture(const CaptureScript& script, const Scene& scene, GlContext& context,
                           const std::filesystem::path& outDir, const Settings& commandLine) {
-  GlContext* context = &contextRef;
   const std::vector<CaptureJob> jobs = expandCapture(script);
   std::vector<Settings> settings;
   for (const auto& job : jobs) settings.push_back(jobSettings(scene, script, job, commandLine));
@@ -39,7 +38,7 @@ nlohmann::json runCapture(const CaptureScript& script, const Scene& scene, GlCon
   std::filesystem::create_directories(outDir);
   nlohmann::json summary = {{"capture", script.file.string()},
                             {"scene", script.scene.string()},
-                            {"gl", {{"renderer", context->renderer()}, {"platform", context->platformName()}}},
+                            {"gl", {{"renderer", context.renderer()}, {"platform", context.platformName()}}},
                             {"timing", {{"warmup", script.warmupFrames}, {"frames", script.timedFrames},
                                         {"statistic", "median"}}},
                             {"frames", nlohmann::json::array()}};
@@ -60,7 +59,7 @@ nlohmann::json runCapture(const CaptureScript& script, const Scene& scene, GlCon
     for (const auto& [k, v] : job.sweepValues) entry["sweep"][k] = v;
     for (const std::string& kind : job.frame->outputs) {
       const std::filesystem::path file = outDir / (job.outputStem + "." + (kind == "stats" ? "stats.json" : kind));
-      if (kind == "stats") writeJsonFile(file, statsJson(scene, renderer, *context, median, script.timedFrames));
+      if (kind == "stats") writeJsonFile(file, statsJson(scene, renderer, context, median, script.timedFrames));
       else writeImageOutput(file, renderer, job.frame->layers);
       entry["files"][kind] = file.filename().string();
     }
