@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/Error.h"
@@ -10,6 +11,8 @@
 namespace ml {
 
 namespace {
+constexpr const char* kInfinityText = "inf";
+
 std::string describeRange(const PropertySpec& s) {
   std::ostringstream o;
   o << "[" << s.minValue << ", " << s.maxValue << "]";
@@ -39,6 +42,11 @@ nlohmann::json validate(const PropertySpec& spec, const nlohmann::json& v, const
     case PropertyType::Int:
       return static_cast<int>(checkNumber(v, true));
     case PropertyType::Float:
+      // A float whose range reaches +infinity takes the string "inf" (JSON has no infinity); it stays a string.
+      if (v.is_string() && std::isinf(spec.maxValue)) {
+        if (v.get<std::string>() == kInfinityText) return v;
+        fail("expected a number or \"" + std::string(kInfinityText) + "\"");
+      }
       return checkNumber(v, false);
     case PropertyType::Enum: {
       if (!v.is_string()) fail("expected a string");
@@ -125,6 +133,8 @@ void Settings::setFromString(const std::string& assignment, const std::string& s
     } catch (const std::exception&) {
       throw InputError(source, "", key + ": expected WxH, got \"" + text + "\"");
     }
+  } else if (spec->type == PropertyType::Float && text == kInfinityText) {
+    v = text;
   } else {
     try {
       v = nlohmann::json::parse(text);
@@ -170,7 +180,10 @@ const nlohmann::json& Settings::value(const std::string& key, PropertyType expec
 
 bool Settings::getBool(const std::string& key) const { return value(key, PropertyType::Bool).get<bool>(); }
 int Settings::getInt(const std::string& key) const { return value(key, PropertyType::Int).get<int>(); }
-float Settings::getFloat(const std::string& key) const { return value(key, PropertyType::Float).get<float>(); }
+float Settings::getFloat(const std::string& key) const {
+  const nlohmann::json& v = value(key, PropertyType::Float);
+  return v.is_string() ? std::numeric_limits<float>::infinity() : v.get<float>();
+}
 std::string Settings::getEnum(const std::string& key) const {
   return value(key, PropertyType::Enum).get<std::string>();
 }

@@ -29,6 +29,7 @@ class PropertyRegistry {
   void addBool(const std::string& key, bool def, const std::string& help);
   void addInt(const std::string& key, int def, int minValue, int maxValue, const std::string& unit,
               const std::string& help);
+  // maxValue = +infinity also accepts the value "inf" (JSON string, or --set key=inf); getFloat returns +inf.
   void addFloat(const std::string& key, double def, double minValue, double maxValue, const std::string& unit,
                 const std::string& help);
   void addEnum(const std::string& key, const std::string& def, std::vector<std::string> choices,

@@ -26,6 +26,7 @@ void resetState() {
   glDisable(GL_SCISSOR_TEST);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glFrontFace(GL_CCW);
+  setClipDistances(0);
 }
 
 void bindDefaultFramebuffer() { glBindFramebuffer(GL_FRAMEBUFFER, 0); }
@@ -68,6 +69,34 @@ void drawTriangles(const VertexArray& vao, int indexCount, size_t firstIndex) {
   vao.bind();
   glDrawElements(GL_TRIANGLES, indexCount, GL_UNSIGNED_INT,
                  reinterpret_cast<const void*>(firstIndex * sizeof(unsigned)));
+}
+
+void drawTrianglesInstanced(const VertexArray& vao, int indexCount, size_t firstIndex, int instances) {
+  vao.bind();
+  glDrawElementsInstanced(GL_TRIANGLES, indexCount, GL_UNSIGNED_INT,
+                          reinterpret_cast<const void*>(firstIndex * sizeof(unsigned)), instances);
+}
+
+void drawPoints(int count, float sizePixels) {
+  glBindVertexArray(emptyVertexArray());
+  glPointSize(sizePixels);
+  glDrawArrays(GL_POINTS, 0, count);
+  glPointSize(1.0f);
+}
+
+void setClipDistances(int count) {
+  // Eight is the least GL 4.5 guarantees (GL_MAX_CLIP_DISTANCES); the passes use at most four.
+  constexpr int kGuaranteedClipDistances = 8;
+  for (int i = 0; i < kGuaranteedClipDistances; ++i) {
+    if (i < count) glEnable(GLenum(GL_CLIP_DISTANCE0 + i));
+    else glDisable(GLenum(GL_CLIP_DISTANCE0 + i));
+  }
+}
+
+int maxTextureSize() {
+  GLint v = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &v);
+  return int(v);
 }
 
 void drawFullscreenTriangle() {

@@ -21,6 +21,14 @@ void clearColor(const Framebuffer& fb, int attachment, const glm::vec4& value);
 void clearDepth(const Framebuffer& fb, float value);
 
 void drawTriangles(const VertexArray& vao, int indexCount, size_t firstIndex = 0);
+// `instances` copies of the same triangles (the shader tells them apart by gl_InstanceID).
+void drawTrianglesInstanced(const VertexArray& vao, int indexCount, size_t firstIndex, int instances);
+// `count` points without vertex attributes (the shader reads its data by gl_VertexID), `sizePixels` wide.
+void drawPoints(int count, float sizePixels);
+// Enables gl_ClipDistance[0..count-1] (0 disables them all; resetState() does too).
+void setClipDistances(int count);
+// GL_MAX_TEXTURE_SIZE of the current context (texels).
+int maxTextureSize();
 // A single triangle covering the viewport (the vertex shader builds it from gl_VertexID).
 void drawFullscreenTriangle();
 void dispatchCompute(int x, int y, int z = 1);

@@ -29,11 +29,19 @@ class FrameResources {
   void put(const std::string& name, gl::Texture* texture) { mTextures[name] = texture; }
   bool has(const std::string& name) const { return mTextures.count(name) != 0; }
   gl::Texture& get(const std::string& name) const;
+  // Storage buffers (e.g. the VPL list) under their own names.
+  void putBuffer(const std::string& name, gl::Buffer* buffer) { mBuffers[name] = buffer; }
+  bool hasBuffer(const std::string& name) const { return mBuffers.count(name) != 0; }
+  gl::Buffer& getBuffer(const std::string& name) const;
   std::vector<std::string> names() const;
-  void clear() { mTextures.clear(); }
+  void clear() {
+    mTextures.clear();
+    mBuffers.clear();
+  }
 
  private:
   std::map<std::string, gl::Texture*> mTextures;
+  std::map<std::string, gl::Buffer*> mBuffers;
 };
 
 struct FrameContext {

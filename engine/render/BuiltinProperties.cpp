@@ -4,7 +4,11 @@
 #include "passes/direct/DirectPass.h"
 #include "passes/gbuffer/GBufferPass.h"
 #include "passes/light_shadow/LightShadowPass.h"
+#include "passes/rsm/RsmPass.h"
+#include "passes/shadow_exact/ShadowExactPass.h"
 #include "passes/tonemap/TonemapPass.h"
+#include "passes/vpl_gather/VplGatherPass.h"
+#include "passes/vpl_sample/VplSamplePass.h"
 
 namespace ml {
 
@@ -17,6 +21,10 @@ PropertyRegistry makeRegistry() {
   GBufferPass::registerSettings(r);
   LightShadowPass::registerSettings(r);
   DirectPass::registerSettings(r);
+  RsmPass::registerSettings(r);
+  VplSamplePass::registerSettings(r);
+  ShadowExactPass::registerSettings(r);
+  VplGatherPass::registerSettings(r);
   CompositePass::registerSettings(r);
   TonemapPass::registerSettings(r);
   return r;

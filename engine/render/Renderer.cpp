@@ -14,7 +14,11 @@
 #include "passes/direct/DirectPass.h"
 #include "passes/gbuffer/GBufferPass.h"
 #include "passes/light_shadow/LightShadowPass.h"
+#include "passes/rsm/RsmPass.h"
+#include "passes/shadow_exact/ShadowExactPass.h"
 #include "passes/tonemap/TonemapPass.h"
+#include "passes/vpl_gather/VplGatherPass.h"
+#include "passes/vpl_sample/VplSamplePass.h"
 #include "shared/Lights.h"
 
 namespace ml {
@@ -33,6 +37,8 @@ const std::vector<LayerSource>& layerSources() {
   static const std::vector<LayerSource> sources = {
       {"combined", "composite.combined", {"R", "G", "B", "A"}},
       {"direct", "direct.radiance", {"R", "G", "B", "A"}},
+      {"indirect", "vpl_gather.indirect", {"R", "G", "B", "A"}},
+      {"residual", "vpl_gather.residual", {"R", "G", "B", "A"}},
       {"emission", "gbuffer.emission", {"R", "G", "B", "A"}},
       {"albedo", "gbuffer.albedo", {"R", "G", "B", "A"}},
       {"normal", "gbuffer.normal", {"X", "Y", "Z"}},
@@ -76,20 +82,48 @@ Renderer::Renderer(const Scene& scene, const Settings& settings) : mScene(scene)
                          std::to_string(scene.lights.size()));
   gl::enableDebugOutput();
   mGpuScene = std::make_unique<GpuScene>(scene);
-  // Model only what the scene needs: no lights, no shadow maps and no direct light.
-  mPasses.push_back(std::make_unique<GBufferPass>());
-  if (!scene.lights.empty()) {
-    mPasses.push_back(std::make_unique<LightShadowPass>());
-    mPasses.push_back(std::make_unique<DirectPass>());
-  }
-  mPasses.push_back(std::make_unique<CompositePass>());
-  mPasses.push_back(std::make_unique<TonemapPass>());
+  buildPasses();
   gl::throwOnErrors("renderer setup");
 }
 
 Renderer::~Renderer() = default;
 
-void Renderer::setSettings(const Settings& settings) { mSettings = settings; }
+std::string Renderer::passListKey() const {
+  const bool lights = !mScene.lights.empty();
+  const bool indirect = lights && mSettings.getBool("vpl_gather.enabled");
+  return std::string(lights ? "L" : "-") + (indirect ? "I" + mSettings.getEnum("vpl_gather.visibility") : "-");
+}
+
+void Renderer::buildPasses() {
+  // Model only what the scene and the settings need: no lights, no shadow maps, direct or indirect light; no
+  // indirect light, no RSM, VPLs or VPL shadow maps; no visibility, no shadow maps for the VPLs.
+  mPasses.clear();
+  mPassListKey = passListKey();
+  const bool lights = !mScene.lights.empty();
+  const bool indirect = lights && mSettings.getBool("vpl_gather.enabled");
+  mPasses.push_back(std::make_unique<GBufferPass>());
+  if (lights) {
+    mPasses.push_back(std::make_unique<LightShadowPass>());
+    mPasses.push_back(std::make_unique<DirectPass>());
+  }
+  if (indirect) {
+    mPasses.push_back(std::make_unique<RsmPass>());
+    mPasses.push_back(std::make_unique<VplSamplePass>());
+    if (mSettings.getEnum("vpl_gather.visibility") == "exact") mPasses.push_back(std::make_unique<ShadowExactPass>());
+    mPasses.push_back(std::make_unique<VplGatherPass>());
+  }
+  mPasses.push_back(std::make_unique<CompositePass>());
+  mPasses.push_back(std::make_unique<TonemapPass>());
+}
+
+void Renderer::setSettings(const Settings& settings) {
+  mSettings = settings;
+  if (passListKey() != mPassListKey) {
+    mResources.clear();
+    buildPasses();
+    gl::throwOnErrors("rebuilding the pass list");
+  }
+}
 glm::ivec2 Renderer::size() const { return mSettings.getInt2("render.size"); }
 
 std::vector<std::string> Renderer::passNames() const {

@@ -53,7 +53,12 @@ class Renderer {
   const CameraMatrices& camera() const { return mCamera; }
 
  private:
+  void buildPasses();
+  // What decides the pass list (lights present, indirect on, VPL visibility); the list is rebuilt when it changes.
+  std::string passListKey() const;
+
   const Scene& mScene;
+  std::string mPassListKey;
   Settings mSettings;
   std::unique_ptr<GpuScene> mGpuScene;
   std::vector<std::unique_ptr<Pass>> mPasses;

@@ -10,3 +10,10 @@
 #define ML_UNIT_SOURCE_2 7
 #define ML_UNIT_COMPOSITE_FIRST 8  // 8..11: composite inputs
 #define ML_UNIT_OCIO_FIRST 12      // 12..: OpenColorIO LUTs
+// Units 16.. (GL 4.5 allows at least 80 combined units; no stage here samples more than 16 at once).
+#define ML_UNIT_RSM_POSITION 16    // rsm.* or vpl_sample's bounce RSMs (array textures)
+#define ML_UNIT_RSM_NORMAL 17
+#define ML_UNIT_RSM_FLUX 18
+#define ML_UNIT_VPL_SHADOW 19      // shadow_exact.atlas
+#define ML_UNIT_GATHER_BOUNDED 20  // vpl_gather's raw (interleaved) sums
+#define ML_UNIT_GATHER_RESIDUAL 21

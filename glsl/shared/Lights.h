@@ -7,6 +7,8 @@
 #define ML_BINDING_SPOT_LIGHTS 0
 // Shadow frustum half-angle = cutoff * this margin: the cone's edge falls inside the map, not on its border.
 #define ML_SPOT_SHADOW_FOV_MARGIN 1.05
+// ... but never wider than this half-angle (rad, 89.5°): a perspective map cannot reach 90°.
+#define ML_SPOT_SHADOW_MAX_HALF_FOV 1.5620696
 
 ML_GPU_BEGIN
 struct SpotLightGpu {

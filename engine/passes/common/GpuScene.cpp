@@ -1,5 +1,8 @@
 #include "passes/common/GpuScene.h"
 
+#include "gl/State.h"
+#include "shared/Bindings.h"
+
 namespace ml {
 
 namespace {
@@ -29,6 +32,7 @@ GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(sc
     for (uint32_t idx : mesh.indices) indices.push_back(base + idx);
     if (d.indexCount > 0) mDraws.push_back(d);
   }
+  mTriangleCount = indices.size() / 3;
   mVertices = gl::Buffer(vertices.size() * sizeof(Vertex), vertices.data(), "scene vertices");
   mIndices = gl::Buffer(indices.size() * sizeof(uint32_t), indices.data(), "scene indices");
   mVao = gl::VertexArray("scene");
@@ -45,6 +49,22 @@ GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(sc
     tex.uploadBytes(t.rgba8.data());
     mTextures.push_back(std::move(tex));
   }
+}
+
+void GpuScene::drawWithMaterials(gl::Program& program) const {
+  for (const Draw& draw : mDraws) {
+    const Material& m = mMaterials[size_t(draw.material)];
+    program.set("uAlbedo", m.albedo);
+    program.set("uEmission", m.emission);
+    const gl::Texture* tex = albedoTexture(draw.material);
+    program.set("uHasAlbedoTexture", tex ? 1 : 0);
+    if (tex) tex->bind(ML_UNIT_ALBEDO_TEXTURE);
+    gl::drawTriangles(mVao, draw.indexCount, size_t(draw.firstIndex));
+  }
+}
+
+void GpuScene::drawInstanced(int instances) const {
+  for (const Draw& draw : mDraws) gl::drawTrianglesInstanced(mVao, draw.indexCount, size_t(draw.firstIndex), instances);
 }
 
 const gl::Texture* GpuScene::albedoTexture(int material) const {

@@ -3,6 +3,7 @@
 // One interleaved vertex buffer (position, normal, uv) and one index buffer; a draw per mesh.
 #include <vector>
 
+#include "gl/Program.h"
 #include "gl/Resources.h"
 #include "scene/Scene.h"
 
@@ -23,6 +24,15 @@ class GpuScene {
   const gl::Texture* albedoTexture(int material) const;
   const Material& material(int index) const { return mMaterials[size_t(index)]; }
   const Aabb& bounds() const { return mBounds; }
+  // Longest distance between two points of the scene (m): the far range of VPL depth maps.
+  float diameter() const { return mBounds.empty() ? 1.0f : 2.0f * mBounds.radius(); }
+  size_t triangleCount() const { return mTriangleCount; }
+
+  // Draws every mesh with `program` bound, setting the material uniforms the scene shaders declare
+  // (uAlbedo, uEmission, uHasAlbedoTexture) and binding the albedo texture to ML_UNIT_ALBEDO_TEXTURE.
+  void drawWithMaterials(gl::Program& program) const;
+  // Draws every mesh `instances` times (no material uniforms).
+  void drawInstanced(int instances) const;
 
   // Vertex attribute locations, matched by the geometry shaders.
   static constexpr unsigned kPositionLocation = 0;
@@ -35,6 +45,7 @@ class GpuScene {
   std::vector<Draw> mDraws;
   std::vector<Material> mMaterials;
   Aabb mBounds;
+  size_t mTriangleCount = 0;
   std::vector<gl::Texture> mTextures;
 };
 

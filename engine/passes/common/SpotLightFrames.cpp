@@ -26,7 +26,7 @@ SpotShadowFrame spotShadowFrame(const SpotLight& light, const Aabb& bounds) {
   }
   f.farPlane = farthest * 1.01f;
   f.nearPlane = std::max(kSpotShadowMinNear, f.farPlane * kSpotShadowNearFraction);
-  f.fovRad = std::min(glm::radians(179.0f), 2.0f * glm::radians(light.cutoffAngleDeg) * kSpotShadowFovMargin);
+  f.fovRad = 2.0f * std::min(float(ML_SPOT_SHADOW_MAX_HALF_FOV), glm::radians(light.cutoffAngleDeg) * kSpotShadowFovMargin);
   f.projection = glm::perspective(f.fovRad, 1.0f, f.nearPlane, f.farPlane);
   f.viewProjection = f.projection * f.view;
   return f;

@@ -14,7 +14,7 @@ constexpr unsigned kFirstInputUnit = ML_UNIT_COMPOSITE_FIRST;
 void CompositePass::registerSettings(PropertyRegistry&) {}
 
 const std::vector<std::string>& CompositePass::radianceInputs() {
-  static const std::vector<std::string> inputs = {"gbuffer.emission", "direct.radiance"};
+  static const std::vector<std::string> inputs = {"gbuffer.emission", "direct.radiance", "vpl_gather.indirect"};
   return inputs;
 }
 

@@ -9,7 +9,7 @@ namespace ml {
 void GBufferPass::registerSettings(PropertyRegistry&) {}
 
 GBufferPass::GBufferPass()
-    : mProgram({{gl::Stage::Vertex, "passes/gbuffer/gbuffer.vert"},
+    : mProgram({{gl::Stage::Vertex, "common/scene.vert"},
                 {gl::Stage::Fragment, "passes/gbuffer/gbuffer.frag"}},
                "", "gbuffer") {}
 
@@ -51,15 +51,7 @@ void GBufferPass::execute(const FrameContext& c) {
   mProgram.set("uViewProjection", c.camera.viewProjection);
   mProgram.set("uCameraPosition", c.camera.position);
   mProgram.set("uCameraForward", c.camera.forward);
-  for (const auto& draw : c.gpuScene.draws()) {
-    const Material& m = c.gpuScene.material(draw.material);
-    mProgram.set("uAlbedo", m.albedo);
-    mProgram.set("uEmission", m.emission);
-    const gl::Texture* tex = c.gpuScene.albedoTexture(draw.material);
-    mProgram.set("uHasAlbedoTexture", tex ? 1 : 0);
-    if (tex) tex->bind(ML_UNIT_ALBEDO_TEXTURE);
-    gl::drawTriangles(c.gpuScene.vertexArray(), draw.indexCount, size_t(draw.firstIndex));
-  }
+  c.gpuScene.drawWithMaterials(mProgram);
 }
 
 }  // namespace ml

@@ -11,12 +11,13 @@ namespace ml {
 
 namespace {
 // Matches ML_TONEMAP_* in tonemap.frag.
-enum Mode { kRadiance = 0, kNormal = 1, kDepth = 2, kLightDistance = 3 };
+enum Mode { kRadiance = 0, kNormal = 1, kDepth = 2, kLightDistance = 3, kArrayRadiance = 4 };
 
 Mode modeOf(const std::string& source) {
   if (source == "normal") return kNormal;
   if (source == "depth") return kDepth;
   if (source == "light_depth") return kLightDistance;
+  if (source == "rsm") return kArrayRadiance;
   return kRadiance;
 }
 }  // namespace
@@ -26,13 +27,16 @@ void TonemapPass::registerSettings(PropertyRegistry& r) {
             "OpenColorIO view on the sRGB display");
   r.addFloat("tonemap.exposure", 0.0, -20.0, 20.0, "EV", "exposure in stops applied before the view transform");
   r.addEnum("tonemap.source", "combined",
-            {"combined", "direct", "emission", "albedo", "normal", "depth", "light_depth"},
+            {"combined", "direct", "indirect", "residual", "emission", "albedo", "normal", "depth", "light_depth", "rsm"},
             "which buffer is shown (the viewer's buffer hotkeys set this)");
 }
 
 std::string TonemapPass::sourceResource(const std::string& source) {
   if (source == "combined") return "composite.combined";
   if (source == "direct") return "direct.radiance";
+  if (source == "indirect") return "vpl_gather.indirect";
+  if (source == "residual") return "vpl_gather.residual";
+  if (source == "rsm") return "rsm.flux";
   if (source == "emission") return "gbuffer.emission";
   if (source == "albedo") return "gbuffer.albedo";
   if (source == "normal") return "gbuffer.normal";
@@ -90,7 +94,7 @@ void TonemapPass::execute(const FrameContext& c) {
   if (!c.resources.has(resource)) resource = "composite.combined";  // e.g. light_depth in a scene without lights
   const gl::Texture& input = c.resources.get(resource);
   const Mode effective = resource == "composite.combined" && mode != kRadiance ? kRadiance : mode;
-  if (effective == kLightDistance) input.bind(ML_UNIT_SOURCE_2);
+  if (effective == kLightDistance || effective == kArrayRadiance) input.bind(ML_UNIT_SOURCE_2);
   else input.bind(ML_UNIT_SOURCE);
   for (size_t i = 0; i < mLuts.size(); ++i) mLuts[i].texture.bind(unsigned(ML_UNIT_OCIO_FIRST + i));
   mTarget.framebuffer().bind();

@@ -22,7 +22,7 @@ layout(location = 0) out vec4 oRadiance;
 float visibility(SpotLightGpu light, vec3 p, vec3 n) {
   int layer = int(light.beamNearFar.y);
   ivec2 size = textureSize(uShadowDistance, 0).xy;
-  float tanHalfFov = tan(light.intensityCutoff.w * ML_SPOT_SHADOW_FOV_MARGIN);
+  float tanHalfFov = tan(min(light.intensityCutoff.w * ML_SPOT_SHADOW_FOV_MARGIN, ML_SPOT_SHADOW_MAX_HALF_FOV));
   float d = length(p - light.positionCosCutoff.xyz);
   float footprint = 2.0 * d * tanHalfFov / float(size.x);  // m per texel at the receiver
   // PCF compares q's distance with texels up to (r + 0.5)·√2 texels from q's ray; a planar receiver lit at a

@@ -7,6 +7,7 @@
 #define ML_TONEMAP_NORMAL 1
 #define ML_TONEMAP_DEPTH 2
 #define ML_TONEMAP_LIGHT_DISTANCE 3
+#define ML_TONEMAP_ARRAY_RADIANCE 4  // layer 0 of an array (the first light's RSM flux), stretched to the view
 
 layout(location = 0) in vec2 vUv;
 layout(binding = ML_UNIT_SOURCE) uniform sampler2D uSource;
@@ -25,7 +26,8 @@ void main() {
     oDisplay = vec4(vec3(clamp(d * uDepthScale, 0.0, 1.0)), 1.0);
     return;
   }
-  vec4 v = texelFetch(uSource, ivec2(gl_FragCoord.xy), 0);
+  vec4 v = uMode == ML_TONEMAP_ARRAY_RADIANCE ? texture(uSourceArray, vec3(vUv, 0.0))
+                                              : texelFetch(uSource, ivec2(gl_FragCoord.xy), 0);
   vec3 rgb;
   if (uMode == ML_TONEMAP_NORMAL) {
     rgb = any(notEqual(v.xyz, vec3(0.0))) ? v.xyz * 0.5 + 0.5 : vec3(0.0);

@@ -1,4 +1,6 @@
 #version 450 core
+// World-space scene vertices (meshes are baked at load time) through one view-projection; used by every pass
+// that rasterises the scene with ordinary perspective (gbuffer, rsm).
 layout(location = 0) in vec3 aPosition;  // world space (meshes are baked at load time)
 layout(location = 1) in vec3 aNormal;
 layout(location = 2) in vec2 aUv;

@@ -1,0 +1,235 @@
+#pragma once
+// CPU twins of the many-light formulas (DESIGN.md §3) used by the VPL passes' shaders: the robust frame, the
+// paraboloid map, the exact solid angle of a perspective texel, the bounded and residual geometry terms, and the
+// VPL sampler (stratified points warped through a weight pyramid). The unit tests check these against closed
+// forms; the GPU tests check the shaders against these.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace ml::manylight {
+
+// ---- frames and maps ---------------------------------------------------------------------------------------
+
+// Duff et al. 2017: an orthonormal, right-handed (t, b, n) for any unit n (glsl/common/frame.glsl).
+inline void orthonormalFrame(const glm::dvec3& n, glm::dvec3& t, glm::dvec3& b) {
+  const double s = n.z >= 0.0 ? 1.0 : -1.0;
+  const double a = -1.0 / (s + n.z);
+  const double c = n.x * n.y * a;
+  t = {1.0 + s * n.x * n.x * a, s * c, -s * n.x};
+  b = {c, s + n.y * n.y * a, -n.y};
+}
+
+inline glm::dvec2 paraboloidFromDirection(const glm::dvec3& d) { return glm::dvec2(d) / (1.0 + d.z); }
+inline glm::dvec3 directionFromParaboloid(const glm::dvec2& uv) {
+  const double r2 = glm::dot(uv, uv);
+  return glm::dvec3(2.0 * uv.x, 2.0 * uv.y, 1.0 - r2) / (1.0 + r2);
+}
+// dω / (du dv) at uv.
+inline double paraboloidSolidAngleDensity(const glm::dvec2& uv) {
+  const double q = 1.0 + glm::dot(uv, uv);
+  return 4.0 / (q * q);
+}
+
+// Exact solid angle of the rectangle [x0,x1]×[y0,y1] on the plane at unit distance in front of the eye.
+inline double rectangleSolidAngle(double x0, double x1, double y0, double y1) {
+  auto f = [](double x, double y) { return std::atan(x * y / std::sqrt(1.0 + x * x + y * y)); };
+  return f(x1, y1) - f(x0, y1) - f(x1, y0) + f(x0, y0);
+}
+// Solid angle of texel (i, j) of a square perspective map with `resolution` texels a side and half-angle tangent
+// `tanHalfFov` (glsl/passes/rsm/rsm.frag integrates the same by Gauss–Legendre).
+inline double perspectiveTexelSolidAngle(int i, int j, int resolution, double tanHalfFov) {
+  const double step = 2.0 * tanHalfFov / resolution;
+  const double x0 = -tanHalfFov + step * i, y0 = -tanHalfFov + step * j;
+  return rectangleSolidAngle(x0, x0 + step, y0, y0 + step);
+}
+
+// ---- geometry term ----------------------------------------------------------------------------------------
+
+// Receivers nearer to a VPL than this get nothing from it: the direction between them is undefined and the
+// point is a set of measure zero (m²). Matches ML_VPL_MIN_DISTANCE2 in glsl/passes/vpl_gather/gather.frag.
+inline constexpr double kVplMinDistance2 = 1e-10;
+
+// G = cos⁺θ_x cos⁺θ_y / ‖x − y‖²; zero for coincident points.
+inline double geometryTerm(const glm::dvec3& x, const glm::dvec3& nx, const glm::dvec3& y, const glm::dvec3& ny) {
+  const glm::dvec3 d = y - x;
+  const double d2 = glm::dot(d, d);
+  if (!(d2 > kVplMinDistance2)) return 0.0;
+  const glm::dvec3 w = d / std::sqrt(d2);
+  return std::max(0.0, glm::dot(nx, w)) * std::max(0.0, -glm::dot(ny, w)) / d2;
+}
+inline double boundedG(double g, double bound) { return std::min(g, bound); }
+inline double residualG(double g, double bound) { return std::max(g - bound, 0.0); }
+
+// ---- random numbers and stratified points ------------------------------------------------------------------
+
+// PCG hash (Jarzynski & Olano 2020): seeds -> well-mixed 32-bit values. Same in glsl/passes/vpl_sample.
+inline uint32_t pcgHash(uint32_t v) {
+  const uint32_t state = v * 747796405u + 2891336453u;
+  const uint32_t word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+  return (word >> 22u) ^ word;
+}
+// A float in [0, 1) from a hash (24 bits).
+inline float unitFloat(uint32_t h) { return float(h >> 8) * (1.0f / 16777216.0f); }
+
+inline float radicalInverse2(uint32_t i) {
+  i = (i << 16u) | (i >> 16u);
+  i = ((i & 0x55555555u) << 1u) | ((i & 0xAAAAAAAAu) >> 1u);
+  i = ((i & 0x33333333u) << 2u) | ((i & 0xCCCCCCCCu) >> 2u);
+  i = ((i & 0x0F0F0F0Fu) << 4u) | ((i & 0xF0F0F0F0u) >> 4u);
+  i = ((i & 0x00FF00FFu) << 8u) | ((i & 0xFF00FF00u) >> 8u);
+  return float(i >> 8) * (1.0f / 16777216.0f);
+}
+
+// Point i of n of a Hammersley set, rotated (Cranley–Patterson) by `shift`: every point is uniform on [0,1)²
+// over random shifts (so the sampler is unbiased) and the set stays stratified.
+inline glm::vec2 shiftedHammersley(uint32_t i, uint32_t n, glm::vec2 shift) {
+  glm::vec2 u((float(i) + 0.5f) / float(n), radicalInverse2(i));
+  u += shift;
+  return u - glm::floor(u);
+}
+
+// The per-bounce random shift and source offset of vpl_sample, from vpl_sample.seed.
+struct BounceRandom {
+  glm::vec2 shift{0.0f};
+  float sourceOffset = 0.0f;  // in [0, 1): which VPLs of the previous bounce continue the paths
+};
+inline BounceRandom bounceRandom(uint32_t seed, int bounce) {
+  const uint32_t h = pcgHash(seed * 4u + uint32_t(bounce) + 0x9E3779B9u);
+  return {{unitFloat(pcgHash(h)), unitFloat(pcgHash(h + 1u))}, unitFloat(pcgHash(h + 2u))};
+}
+
+// ---- VPL counts per bounce -------------------------------------------------------------------------------
+
+// vpl_sample.count split over the bounces in proportion 1 : 1/2 : 1/4 : 1/8 (each bounce carries less energy:
+// a factor ρ, about 1/2 in typical interiors), at least one VPL each. Sums to `total`.
+inline std::vector<int> vplCountsPerBounce(int total, int bounces) {
+  std::vector<int> counts(size_t(std::max(bounces, 1)), 1);
+  if (total <= bounces) {
+    counts.assign(size_t(bounces), 0);
+    for (int i = 0; i < total; ++i) counts[size_t(i)] = 1;
+    return counts;
+  }
+  double weightSum = 0.0;
+  for (int b = 0; b < bounces; ++b) weightSum += std::ldexp(1.0, -b);
+  int assigned = 0;
+  for (int b = 1; b < bounces; ++b) {
+    counts[size_t(b)] = std::max(1, int(std::floor(total * std::ldexp(1.0, -b) / weightSum)));
+    assigned += counts[size_t(b)];
+  }
+  counts[0] = total - assigned;
+  return counts;
+}
+
+// Which VPL of the previous bounce (of `previousCount`) source s of `sources` continues: stratified with one
+// random offset, so each previous VPL is chosen with probability sources / previousCount; its flux is scaled by
+// the inverse of that.
+inline int bounceSourceIndex(int s, int sources, int previousCount, float offset) {
+  const double x = (double(s) + double(offset)) * double(previousCount) / double(sources);
+  return std::min(previousCount - 1, int(std::floor(x)));
+}
+
+// ---- the weight pyramid and the warp -------------------------------------------------------------------------
+
+// Weights of one RSM layer padded to a power-of-two square, with every coarser level as the sum of its 2×2
+// children (level 0 finest). The GPU keeps the same numbers in one storage buffer (vpl_sample).
+struct WeightPyramid {
+  int size = 1;                            // level-0 width = height (power of two)
+  std::vector<std::vector<double>> levels;  // levels[l] is (size >> l)² values, row-major
+
+  static WeightPyramid build(const std::vector<double>& weights, int width, int height) {
+    WeightPyramid p;
+    while (p.size < std::max(width, height)) p.size *= 2;
+    std::vector<double> level0(size_t(p.size) * p.size, 0.0);
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) level0[size_t(y) * p.size + x] = weights[size_t(y) * width + x];
+    p.levels.push_back(std::move(level0));
+    for (int s = p.size / 2; s >= 1; s /= 2) {
+      const std::vector<double>& fine = p.levels.back();
+      std::vector<double> coarse(size_t(s) * s);
+      for (int y = 0; y < s; ++y)
+        for (int x = 0; x < s; ++x) {
+          const size_t f = size_t(2 * y) * (2 * s) + 2 * x;
+          coarse[size_t(y) * s + x] = fine[f] + fine[f + 1] + fine[f + 2 * s] + fine[f + 2 * s + 1];
+        }
+      p.levels.push_back(std::move(coarse));
+    }
+    return p;
+  }
+  double total() const { return levels.back()[0]; }
+  double at(int level, int x, int y) const { return levels[size_t(level)][size_t(y) * (size >> level) + x]; }
+};
+
+// Splits u in [0,1) between two weights: returns true for the second and rescales u to [0,1) within it.
+inline bool warpSplit(float& u, double w0, double w1) {
+  const double sum = w0 + w1;
+  const float p0 = sum > 0.0 ? float(w0 / sum) : 0.5f;
+  bool second;
+  if (u < p0) {
+    u = u / p0;
+    second = false;
+  } else {
+    u = (u - p0) / (1.0f - p0);
+    second = true;
+  }
+  u = std::min(std::max(u, 0.0f), 0.99999994f);
+  return second;
+}
+
+// Descends the pyramid from the top with u; returns the level-0 texel (x, y). Its probability is weight/total.
+inline glm::ivec2 warpThroughPyramid(const WeightPyramid& p, glm::vec2 u) {
+  glm::ivec2 t(0);
+  for (int level = int(p.levels.size()) - 2; level >= 0; --level) {
+    const int x = 2 * t.x, y = 2 * t.y;
+    const double w00 = p.at(level, x, y), w10 = p.at(level, x + 1, y);
+    const double w01 = p.at(level, x, y + 1), w11 = p.at(level, x + 1, y + 1);
+    const bool right = warpSplit(u.x, w00 + w01, w10 + w11);
+    const bool up = right ? warpSplit(u.y, w10, w11) : warpSplit(u.y, w00, w01);
+    t = {x + (right ? 1 : 0), y + (up ? 1 : 0)};
+  }
+  return t;
+}
+
+// One sampled VPL of the CPU sampler: its layer and texel, and the factor Φ_i / Φ_p = 1 / (N P_p).
+struct SampledTexel {
+  int layer = -1;
+  glm::ivec2 texel{0};
+  double fluxScale = 0.0;
+};
+
+// The CPU twin of vpl_sample's warp over several layers: layer chosen by its total weight with u.x, then the
+// pyramid. Unused (zero total weight) gives layer -1.
+inline SampledTexel sampleTexel(const std::vector<WeightPyramid>& layers, glm::vec2 u, int count) {
+  double total = 0.0;
+  int lastLit = -1;
+  for (size_t i = 0; i < layers.size(); ++i) {
+    total += layers[i].total();
+    if (layers[i].total() > 0.0) lastLit = int(i);
+  }
+  SampledTexel s;
+  if (!(total > 0.0)) return s;
+  // Rounding can leave u.x past the last cumulative bound: the last layer with any weight takes it.
+  int layer = lastLit;
+  double before = 0.0;
+  for (size_t i = 0; i < layers.size(); ++i) {
+    const double w = layers[i].total();
+    if (w > 0.0 && double(u.x) < (before + w) / total) {
+      layer = int(i);
+      break;
+    }
+    before += w;
+  }
+  const double w = layers[size_t(layer)].total();
+  u.x = std::min(std::max(float((double(u.x) - before / total) * total / w), 0.0f), 0.99999994f);
+  s.layer = layer;
+  s.texel = warpThroughPyramid(layers[size_t(layer)], u);
+  const double wp = layers[size_t(layer)].at(0, s.texel.x, s.texel.y);
+  s.fluxScale = wp > 0.0 ? total / (double(count) * wp) : 0.0;
+  if (!(wp > 0.0)) s.layer = -1;
+  return s;
+}
+
+}  // namespace ml::manylight

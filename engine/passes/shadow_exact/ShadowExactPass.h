@@ -1,0 +1,40 @@
+#pragma once
+// shadow_exact: the reference visibility of every VPL (DESIGN.md §2): a hemicube of five 90° depth maps per
+// VPL, rendered from the scene's real triangles into one depth atlas (instanced: one instance per VPL and face).
+// Reads vpl_sample.vpls; writes shadow_exact.atlas (linear distance / scene diameter).
+#include "gl/Program.h"
+#include "passes/Pass.h"
+
+namespace ml {
+
+struct ShadowAtlasLayout {
+  int resolution = 0;  // texels a tile side
+  int columns = 0, rows = 0;
+  int width() const { return columns * resolution; }
+  int height() const { return rows * resolution; }
+};
+// Tiles for `vpls` VPLs at `resolution`, as square as fits under `maxSize` texels a side; InputError (naming
+// shadow_exact.resolution) when they cannot fit.
+ShadowAtlasLayout shadowAtlasLayout(int vpls, int resolution, int maxSize);
+
+class ShadowExactPass final : public Pass {
+ public:
+  static void registerSettings(PropertyRegistry& registry);
+  ShadowExactPass();
+  std::string name() const override { return "shadow_exact"; }
+  std::vector<std::string> reads() const override { return {"vpl_sample.vpls"}; }
+  std::vector<std::string> writes() const override { return {"shadow_exact.atlas"}; }
+  void setup(const FrameContext& context) override;
+  void execute(const FrameContext& context) override;
+  bool reloadShaders() override { return mProgram.reload(); }
+  const ShadowAtlasLayout& layout() const { return mLayout; }
+
+ private:
+  gl::Program mProgram;
+  gl::Texture mAtlas;
+  gl::Framebuffer mFramebuffer;
+  ShadowAtlasLayout mLayout;
+  int mVpls = 0;
+};
+
+}  // namespace ml

@@ -1,0 +1,99 @@
+#include "passes/vpl_gather/VplGatherPass.h"
+
+#include <cmath>
+
+#include "gl/State.h"
+#include "passes/common/GpuScene.h"
+#include "passes/shadow_exact/ShadowExactPass.h"
+#include "shared/Bindings.h"
+#include "shared/Vpl.h"
+
+namespace ml {
+
+void VplGatherPass::registerSettings(PropertyRegistry& r) {
+  r.addBool("vpl_gather.enabled", true, "indirect light from VPLs (off: no rsm, vpl_sample, shadow or gather pass)");
+  r.addFloat("vpl_gather.bound", 4.0, 0.0, std::numeric_limits<double>::infinity(), "1/m²",
+             "b: the geometry term is clamped to min(G, b) (\"inf\": no clamping); the bounding radius is 1/√b");
+  r.addEnum("vpl_gather.visibility", "exact", {"exact", "none"},
+            "VPL visibility: exact hemicube shadow maps (shadow_exact), or none (V = 1)");
+  r.addInt("vpl_gather.interleave", 1, 1, 8, "pixels",
+           "k: interleaved sampling over k×k pixel blocks (each pixel gathers 1/k² of the VPLs), 1 = off");
+  r.addFloat("vpl_gather.blur_depth_tolerance", 0.05, 0.0, 10.0, "",
+             "neighbours whose view depth differs by more than this fraction are not blurred together");
+  r.addFloat("vpl_gather.blur_normal_tolerance_deg", 25.0, 0.0, 180.0, "deg",
+             "neighbours whose normals differ by more than this angle are not blurred together");
+}
+
+void VplGatherPass::TwoTargets::resize(glm::ivec2 s, const std::string& label) {
+  if (s == size) return;
+  size = s;
+  first = gl::Texture(gl::Format::RGBA32F, s.x, s.y, 0, gl::Filter::Nearest, label + ".bounded");
+  second = gl::Texture(gl::Format::RGBA32F, s.x, s.y, 0, gl::Filter::Nearest, label + ".residual");
+  framebuffer = gl::Framebuffer(label);
+  framebuffer.attach(first, 0);
+  framebuffer.attach(second, 1);
+  framebuffer.finish(2, label);
+}
+
+VplGatherPass::VplGatherPass()
+    : mGather({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/vpl_gather/gather.frag"}},
+              "", "vpl_gather"),
+      mResolve({{gl::Stage::Vertex, "common/fullscreen.vert"},
+                {gl::Stage::Fragment, "passes/vpl_gather/resolve.frag"}},
+               "", "vpl_gather resolve") {}
+
+std::vector<std::string> VplGatherPass::reads() const {
+  std::vector<std::string> r = {"gbuffer.position", "gbuffer.normal", "gbuffer.albedo", "gbuffer.depth",
+                                "vpl_sample.vpls"};
+  if (mVisibility == "exact") r.push_back("shadow_exact.atlas");
+  return r;
+}
+
+void VplGatherPass::setup(const FrameContext& c) {
+  mVisibility = c.settings.getEnum("vpl_gather.visibility");
+  mRaw.resize({c.camera.width, c.camera.height}, "vpl_gather.raw");
+  mOut.resize({c.camera.width, c.camera.height}, "vpl_gather.out");
+  c.resources.put("vpl_gather.indirect", &mOut.first);
+  c.resources.put("vpl_gather.residual", &mOut.second);
+}
+
+void VplGatherPass::execute(const FrameContext& c) {
+  const int k = c.settings.getInt("vpl_gather.interleave");
+  const float bound = c.settings.getFloat("vpl_gather.bound");
+  c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
+  c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
+  c.resources.get("gbuffer.normal").bind(ML_UNIT_GBUFFER_NORMAL);
+  c.resources.get("gbuffer.albedo").bind(ML_UNIT_GBUFFER_ALBEDO);
+  c.resources.get("gbuffer.depth").bind(ML_UNIT_SOURCE);
+  const bool exact = mVisibility == "exact";
+  mGather.use();
+  if (exact) {
+    const gl::Texture& atlas = c.resources.get("shadow_exact.atlas");
+    atlas.bind(ML_UNIT_VPL_SHADOW);
+    const int resolution = c.settings.getInt("shadow_exact.resolution");
+    mGather.set("uShadowResolution", resolution);
+    mGather.set("uAtlasColumns", atlas.width() / resolution);
+    mGather.set("uShadowFar", c.gpuScene.diameter());
+    mGather.set("uShadowBias", c.settings.getFloat("shadow_exact.bias"));
+    mGather.set("uNormalOffset", c.settings.getFloat("shadow_exact.normal_offset"));
+  }
+  mGather.set("uVisibility", exact ? 1 : 0);
+  mGather.set("uCount", c.settings.getInt("vpl_sample.count"));
+  mGather.set("uBound", std::isinf(bound) ? -1.0f : bound);
+  mGather.set("uInterleave", k);
+  mRaw.framebuffer.bind();
+  gl::setViewport(0, 0, mRaw.size.x, mRaw.size.y);
+  gl::drawFullscreenTriangle();
+
+  mRaw.first.bind(ML_UNIT_GATHER_BOUNDED);
+  mRaw.second.bind(ML_UNIT_GATHER_RESIDUAL);
+  mResolve.use();
+  mResolve.set("uInterleave", k);
+  mResolve.set("uDepthTolerance", c.settings.getFloat("vpl_gather.blur_depth_tolerance"));
+  mResolve.set("uCosNormalTolerance",
+               float(std::cos(glm::radians(double(c.settings.getFloat("vpl_gather.blur_normal_tolerance_deg"))))));
+  mOut.framebuffer.bind();
+  gl::drawFullscreenTriangle();
+}
+
+}  // namespace ml

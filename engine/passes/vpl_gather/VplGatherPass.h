@@ -1,0 +1,35 @@
+#pragma once
+// vpl_gather: deferred VPL lighting with the bounded geometry term (DESIGN.md §3) and interleaved sampling with a
+// geometry-aware blur [Seg06]. Reads the G-buffer, vpl_sample.vpls and (visibility = exact) shadow_exact.atlas;
+// writes vpl_gather.indirect (T_b L^, EXR layer "indirect") and vpl_gather.residual (the max(G − b, 0) part that
+// clamping removes, EXR layer "residual").
+#include "gl/Program.h"
+#include "passes/Pass.h"
+#include "passes/common/ScreenTarget.h"
+
+namespace ml {
+
+class VplGatherPass final : public Pass {
+ public:
+  static void registerSettings(PropertyRegistry& registry);
+  VplGatherPass();
+  std::string name() const override { return "vpl_gather"; }
+  std::vector<std::string> reads() const override;
+  std::vector<std::string> writes() const override { return {"vpl_gather.indirect", "vpl_gather.residual"}; }
+  void setup(const FrameContext& context) override;
+  void execute(const FrameContext& context) override;
+  bool reloadShaders() override { return mGather.reload() && mResolve.reload(); }
+
+ private:
+  struct TwoTargets {
+    gl::Texture first, second;
+    gl::Framebuffer framebuffer;
+    glm::ivec2 size{0};
+    void resize(glm::ivec2 s, const std::string& label);
+  };
+  gl::Program mGather, mResolve;
+  TwoTargets mRaw, mOut;
+  std::string mVisibility;
+};
+
+}  // namespace ml

@@ -1,0 +1,185 @@
+#include "passes/vpl_sample/VplSamplePass.h"
+
+#include <algorithm>
+
+#include "core/Error.h"
+#include "gl/State.h"
+#include "passes/common/GpuScene.h"
+#include "passes/common/ManyLightMath.h"
+#include "shared/Bindings.h"
+#include "shared/Vpl.h"
+
+namespace ml {
+
+namespace {
+constexpr int kWeightsGroup = 8;  // local size of weights.comp / pyramid.comp (x and y)
+constexpr int kSampleGroup = 64;  // local size of sample.comp
+
+int pyramidSizeFor(int resolution) {
+  int s = 1;
+  while (s < resolution) s *= 2;
+  return s;
+}
+int levelsFor(int pyramidSize) {
+  int levels = 1;
+  while ((1 << (levels - 1)) < pyramidSize) ++levels;
+  return levels;
+}
+size_t pyramidFloats(int pyramidSize, int layers) {
+  size_t perLayer = 0;
+  for (int s = pyramidSize; s >= 1; s /= 2) perLayer += size_t(s) * s;
+  return perLayer * size_t(layers);
+}
+int groups(int n, int size) { return (n + size - 1) / size; }
+}  // namespace
+
+void VplSamplePass::registerSettings(PropertyRegistry& r) {
+  r.addInt("vpl_sample.count", 1024, 1, ML_MAX_VPLS, "VPLs", "virtual point lights per frame, all bounces together");
+  r.addEnum("vpl_sample.strategy", "importance", {"importance", "uniform"},
+            "RSM texels chosen in proportion to their flux, or uniformly among the lit ones");
+  r.addInt("vpl_sample.bounces", 1, 1, 4, "",
+           "light bounces the VPLs carry (1: one-bounce indirect; more: further RSMs rendered from VPLs)");
+  r.addInt("vpl_sample.seed", 1, 0, 2147483647, "", "seed of the sample pattern's rotation (deterministic)");
+  r.addInt("vpl_sample.bounce_sources", 64, 1, ML_MAX_BOUNCE_SOURCES, "VPLs",
+           "VPLs of a bounce that render a paraboloid RSM to continue their paths into the next bounce");
+  r.addInt("vpl_sample.bounce_resolution", 64, 16, 512, "texels", "width and height of each further-bounce RSM");
+}
+
+VplSamplePass::VplSamplePass()
+    : mWeights({{gl::Stage::Compute, "passes/vpl_sample/weights.comp"}}, "", "vpl_sample weights"),
+      mPyramid({{gl::Stage::Compute, "passes/vpl_sample/pyramid.comp"}}, "", "vpl_sample pyramid"),
+      mSample({{gl::Stage::Compute, "passes/vpl_sample/sample.comp"}}, "", "vpl_sample sample"),
+      mBounceRsm({{gl::Stage::Vertex, "passes/vpl_sample/bounce_rsm.vert"},
+                  {gl::Stage::Fragment, "passes/vpl_sample/bounce_rsm.frag"}},
+                 "", "vpl_sample bounce RSM") {}
+
+bool VplSamplePass::reloadShaders() {
+  bool ok = mWeights.reload();
+  ok = mPyramid.reload() && ok;
+  ok = mSample.reload() && ok;
+  return mBounceRsm.reload() && ok;
+}
+
+void VplSamplePass::setup(const FrameContext& c) {
+  if (!mVpls.id()) mVpls = gl::Buffer(sizeof(gpu::VplGpu) * ML_MAX_VPLS, nullptr, "vpl_sample.vpls");
+  const int rsmResolution = c.resources.get("rsm.flux").width();
+  const int rsmLayers = c.resources.get("rsm.flux").layers();
+  const int bounces = c.settings.getInt("vpl_sample.bounces");
+  const int bounceResolution = c.settings.getInt("vpl_sample.bounce_resolution");
+  const int bounceLayers = bounces > 1 ? c.settings.getInt("vpl_sample.bounce_sources") : 1;
+  const size_t floats = std::max(pyramidFloats(pyramidSizeFor(rsmResolution), rsmLayers),
+                                 bounces > 1 ? pyramidFloats(pyramidSizeFor(bounceResolution), bounceLayers) : 0);
+  if (mPyramids.size() < floats * sizeof(float))
+    mPyramids = gl::Buffer(floats * sizeof(float), nullptr, "vpl_sample weight pyramids");
+  if (bounceResolution != mBounceResolution || bounceLayers != mBounceLayers) {
+    mBounceResolution = bounceResolution;
+    mBounceLayers = bounceLayers;
+    auto make = [&](gl::Format f, const char* label) {
+      return gl::Texture(f, bounceResolution, bounceResolution, bounceLayers, gl::Filter::Nearest, label);
+    };
+    mBouncePosition = make(gl::Format::RGBA32F, "vpl_sample.bounce_position");
+    mBounceNormal = make(gl::Format::RGBA32F, "vpl_sample.bounce_normal");
+    mBounceFlux = make(gl::Format::RGBA32F, "vpl_sample.bounce_flux");
+    mBounceDepth = make(gl::Format::Depth32F, "vpl_sample.bounce_zbuffer");
+    mBounceFramebuffers.clear();
+    for (int i = 0; i < bounceLayers; ++i) {
+      gl::Framebuffer fb("vpl_sample bounce layer " + std::to_string(i));
+      fb.attach(mBouncePosition, 0, i);
+      fb.attach(mBounceNormal, 1, i);
+      fb.attach(mBounceFlux, 2, i);
+      fb.attachDepth(mBounceDepth, i);
+      fb.finish(3, "vpl_sample bounce RSM");
+      mBounceFramebuffers.push_back(std::move(fb));
+    }
+  }
+  c.resources.putBuffer("vpl_sample.vpls", &mVpls);
+  c.resources.put("vpl_sample.bounce_flux", &mBounceFlux);
+}
+
+void VplSamplePass::sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux,
+                               int layers, int count, int first, int bounce, const FrameContext& c) {
+  const int resolution = flux.width();
+  const int pyramidSize = pyramidSizeFor(resolution);
+  const int levels = levelsFor(pyramidSize);
+  mPyramids.bindStorage(ML_BINDING_VPL_WEIGHTS);
+  mVpls.bindStorage(ML_BINDING_VPLS);
+  position.bind(ML_UNIT_RSM_POSITION);
+  normal.bind(ML_UNIT_RSM_NORMAL);
+  flux.bind(ML_UNIT_RSM_FLUX);
+
+  mWeights.use();
+  mWeights.set("uPyramidSize", pyramidSize);
+  mWeights.set("uLevels", levels);
+  mWeights.set("uResolution", resolution);
+  mWeights.set("uUniform", c.settings.getEnum("vpl_sample.strategy") == "uniform" ? 1 : 0);
+  gl::dispatchCompute(groups(pyramidSize, kWeightsGroup), groups(pyramidSize, kWeightsGroup), layers);
+  gl::memoryBarrierAll();
+
+  mPyramid.use();
+  mPyramid.set("uPyramidSize", pyramidSize);
+  mPyramid.set("uLevels", levels);
+  for (int level = 1; level < levels; ++level) {
+    const int size = pyramidSize >> level;
+    mPyramid.set("uLevel", level);
+    gl::dispatchCompute(groups(size, kWeightsGroup), groups(size, kWeightsGroup), layers);
+    gl::memoryBarrierAll();
+  }
+
+  const manylight::BounceRandom random = manylight::bounceRandom(uint32_t(c.settings.getInt("vpl_sample.seed")), bounce);
+  mSample.use();
+  mSample.set("uPyramidSize", pyramidSize);
+  mSample.set("uLevels", levels);
+  mSample.set("uLayers", layers);
+  mSample.set("uCount", count);
+  mSample.set("uFirst", first);
+  mSample.set("uBounce", bounce);
+  mSample.set("uShift", random.shift);
+  gl::dispatchCompute(groups(count, kSampleGroup), 1, 1);
+  gl::memoryBarrierAll();
+}
+
+void VplSamplePass::renderBounceRsm(int sources, int previousFirst, int previousCount, float offset,
+                                    const FrameContext& c) {
+  mVpls.bindStorage(ML_BINDING_VPLS);
+  mBounceRsm.use();
+  mBounceRsm.set("uResolution", mBounceResolution);
+  mBounceRsm.set("uFar", c.gpuScene.diameter());
+  mBounceRsm.set("uSourceScale", float(previousCount) / float(sources));
+  gl::setViewport(0, 0, mBounceResolution, mBounceResolution);
+  gl::setDepth(gl::DepthTest::Less, true);
+  gl::setCull(gl::Cull::None);
+  gl::setClipDistances(1);
+  for (int s = 0; s < mBounceLayers; ++s) {
+    const gl::Framebuffer& fb = mBounceFramebuffers[size_t(s)];
+    fb.bind();
+    for (int a = 0; a < 3; ++a) gl::clearColor(fb, a, glm::vec4(0.0f));
+    gl::clearDepth(fb, 1.0f);
+    if (s >= sources) continue;
+    mBounceRsm.set("uSourceVpl", previousFirst + manylight::bounceSourceIndex(s, sources, previousCount, offset));
+    c.gpuScene.drawWithMaterials(mBounceRsm);
+  }
+  gl::setClipDistances(0);
+  gl::memoryBarrierAll();
+}
+
+void VplSamplePass::execute(const FrameContext& c) {
+  const int total = c.settings.getInt("vpl_sample.count");
+  const int bounces = c.settings.getInt("vpl_sample.bounces");
+  const std::vector<int> counts = manylight::vplCountsPerBounce(total, bounces);
+  const gl::Texture& flux = c.resources.get("rsm.flux");
+  int first = 0;
+  sampleFrom(c.resources.get("rsm.position"), c.resources.get("rsm.normal"), flux, flux.layers(), counts[0], 0, 1,
+             c);
+  for (int b = 1; b < bounces; ++b) {
+    const int previousFirst = first, previousCount = counts[size_t(b - 1)];
+    first += previousCount;
+    if (counts[size_t(b)] == 0) continue;
+    const int sources = std::min({c.settings.getInt("vpl_sample.bounce_sources"), previousCount, mBounceLayers});
+    const float offset = manylight::bounceRandom(uint32_t(c.settings.getInt("vpl_sample.seed")), b + 1).sourceOffset;
+    renderBounceRsm(sources, previousFirst, previousCount, offset, c);
+    gl::resetState();
+    sampleFrom(mBouncePosition, mBounceNormal, mBounceFlux, sources, counts[size_t(b)], first, b + 1, c);
+  }
+}
+
+}  // namespace ml

@@ -1,0 +1,40 @@
+#pragma once
+// vpl_sample: chooses vpl_sample.count VPLs (DESIGN.md §3) from the spot lights' RSMs and, for
+// vpl_sample.bounces > 1, from further-bounce RSMs rendered from a subset of the previous bounce's VPLs through
+// paraboloid maps. Sampling warps a shifted Hammersley set through weight pyramids built on the GPU (importance
+// by flux, or uniform over lit texels), so each VPL carries Φ_i = Φ_p / (N P_p). Everything stays on the GPU.
+// Reads rsm.*; writes the buffer vpl_sample.vpls (VplGpu, vpl_sample.count of them, bounce by bounce).
+#include "gl/Program.h"
+#include "passes/Pass.h"
+
+namespace ml {
+
+class VplSamplePass final : public Pass {
+ public:
+  static void registerSettings(PropertyRegistry& registry);
+  VplSamplePass();
+  std::string name() const override { return "vpl_sample"; }
+  std::vector<std::string> reads() const override { return {"rsm.position", "rsm.normal", "rsm.flux"}; }
+  std::vector<std::string> writes() const override { return {"vpl_sample.vpls"}; }
+  void setup(const FrameContext& context) override;
+  void execute(const FrameContext& context) override;
+  bool reloadShaders() override;
+
+  // The paraboloid RSMs of the last bounce rendered (for tests and the viewer); empty layers when bounces = 1.
+  const gl::Texture& bounceFlux() const { return mBounceFlux; }
+
+ private:
+  // Builds the weight pyramids of `layers` layers of the RSM in (position, normal, flux) and writes `count`
+  // VPLs from index `first` on.
+  void sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux, int layers,
+                  int count, int first, int bounce, const FrameContext& c);
+  void renderBounceRsm(int sources, int previousFirst, int previousCount, float offset, const FrameContext& c);
+
+  gl::Program mWeights, mPyramid, mSample, mBounceRsm;
+  gl::Buffer mVpls, mPyramids;
+  gl::Texture mBouncePosition, mBounceNormal, mBounceFlux, mBounceDepth;
+  std::vector<gl::Framebuffer> mBounceFramebuffers;
+  int mBounceResolution = 0, mBounceLayers = 0;
+};
+
+}  // namespace ml

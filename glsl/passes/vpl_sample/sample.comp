@@ -1,0 +1,89 @@
+#version 450 core
+// Chooses VPL i of N (DESIGN.md §3): point i of a shifted Hammersley set is warped through the weight pyramids
+// (first the layer by its total weight, then 2×2 children top-down), so texel p is chosen with probability
+// P_p = w_p / W and the VPL carries Φ_i = Φ_p / (N P_p). The CPU twin is sampleTexel in ManyLightMath.h.
+#define ML_VPLS_WRITABLE
+#include "common/vpls.glsl"
+#include "passes/vpl_sample/pyramid.glsl"
+#include "shared/Bindings.h"
+
+layout(local_size_x = 64) in;
+layout(binding = ML_UNIT_RSM_POSITION) uniform sampler2DArray uPosition;
+layout(binding = ML_UNIT_RSM_NORMAL) uniform sampler2DArray uNormal;
+layout(binding = ML_UNIT_RSM_FLUX) uniform sampler2DArray uFlux;
+uniform int uLayers;    // RSM layers sampled together
+uniform int uCount;     // N: VPLs of this bounce
+uniform int uFirst;     // index of the first of them in the VPL list
+uniform int uBounce;    // 1 = lit by the spot lights
+uniform vec2 uShift;    // Cranley–Patterson rotation (from vpl_sample.seed)
+
+// Largest float below 1: u stays in [0, 1) after rescaling.
+const float ML_ONE_MINUS_EPSILON = 0.99999994;
+
+float radicalInverse2(uint i) { return float(bitfieldReverse(i) >> 8u) * (1.0 / 16777216.0); }
+
+// Splits u between weights w0 and w1; true for the second; u is rescaled into the chosen part.
+bool warpSplit(inout float u, float w0, float w1) {
+  float sum = w0 + w1;
+  float p0 = sum > 0.0 ? w0 / sum : 0.5;
+  bool second = u >= p0;
+  u = second ? (u - p0) / (1.0 - p0) : u / p0;
+  u = clamp(u, 0.0, ML_ONE_MINUS_EPSILON);
+  return second;
+}
+
+void main() {
+  int i = int(gl_GlobalInvocationID.x);
+  if (i >= uCount) return;
+  vec2 u = vec2((float(i) + 0.5) / float(uCount), radicalInverse2(uint(i))) + uShift;
+  u -= floor(u);
+
+  VplGpu vpl;
+  vpl.positionBounce = vec4(0.0);
+  vpl.normal = vec4(0.0, 0.0, 1.0, 0.0);
+  vpl.flux = vec4(0.0);
+
+  int top = uLevels - 1;
+  float total = 0.0;
+  int lastLit = -1;
+  for (int l = 0; l < uLayers; ++l) {
+    float w = uWeights[weightIndex(l, top, ivec2(0))];
+    total += w;
+    if (w > 0.0) lastLit = l;
+  }
+  if (total > 0.0) {
+    int layer = lastLit;
+    float before = 0.0;
+    for (int l = 0; l < uLayers; ++l) {
+      float w = uWeights[weightIndex(l, top, ivec2(0))];
+      if (w > 0.0 && u.x < (before + w) / total) {
+        layer = l;
+        break;
+      }
+      before += w;
+    }
+    float w = uWeights[weightIndex(layer, top, ivec2(0))];
+    u.x = clamp((u.x - before / total) * total / w, 0.0, ML_ONE_MINUS_EPSILON);
+    ivec2 t = ivec2(0);
+    for (int level = top - 1; level >= 0; --level) {
+      ivec2 c = t * 2;
+      float w00 = uWeights[weightIndex(layer, level, c)];
+      float w10 = uWeights[weightIndex(layer, level, c + ivec2(1, 0))];
+      float w01 = uWeights[weightIndex(layer, level, c + ivec2(0, 1))];
+      float w11 = uWeights[weightIndex(layer, level, c + ivec2(1, 1))];
+      bool right = warpSplit(u.x, w00 + w01, w10 + w11);
+      bool up = right ? warpSplit(u.y, w10, w11) : warpSplit(u.y, w00, w01);
+      t = c + ivec2(right ? 1 : 0, up ? 1 : 0);
+    }
+    float wp = uWeights[weightIndex(layer, 0, t)];
+    if (wp > 0.0) {
+      ivec3 texel = ivec3(t, layer);
+      vpl.positionBounce = vec4(texelFetch(uPosition, texel, 0).xyz, float(uBounce));
+      vpl.normal = vec4(texelFetch(uNormal, texel, 0).xyz, 0.0);
+      vec3 flux = texelFetch(uFlux, texel, 0).rgb * (total / (float(uCount) * wp));
+      int rsmSize = textureSize(uFlux, 0).x;
+      vpl.flux = vec4(flux, float((layer * rsmSize + t.y) * rsmSize + t.x));
+    }
+  }
+  uVpls[uFirst + i] = vpl;
+}
