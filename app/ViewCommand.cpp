@@ -3,6 +3,8 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -26,22 +28,49 @@ constexpr double kOrbitRadiansPerPixel = 0.005;
 constexpr double kFlySpeedPerSceneRadius = 0.5;  // scene radii per second
 constexpr double kExposureStep = 0.5;            // EV per key press
 constexpr float kDollyPerScrollStep = 0.9f;
+constexpr int kVplCountFactor = 2;      // ] and [ multiply / divide vpl_sample.count by this
+constexpr double kBoundFactor = 2.0;    // . and , multiply / divide vpl_gather.bound by this
+constexpr double kBoundFromInfinity = 64.0;  // 1/m²: where , goes from "inf" (bounding radius 1/8 m)
+constexpr double kBoundToInfinity = 1e6;     // 1/m²: . past this goes to "inf" (radius 1 mm: no clamping left)
+constexpr double kBoundFromZero = 1.0 / 64.0;  // 1/m²: where . goes from 0 (radius 8 m)
 
 const char* kHotkeys = R"(viewer hotkeys:
   mouse left drag   orbit around the target        mouse right drag   look around (fly)
   W A S D / Q E     fly forward/left/back/right, down/up (Shift: faster)
   scroll            dolly towards / away from the target
-  1 combined  2 direct  3 emission  4 albedo  5 normal  6 depth  7 light depth
+  1 combined  2 direct  3 emission  4 albedo  5 normal  6 depth  7 light depth  8 indirect  9 residual
+  M                 show the first spot light's RSM flux (tonemap.source = rsm)
   T                 next display view (Un-tone-mapped / ACES SDR)
   + / -             exposure up / down by 0.5 EV     0   exposure back to 0
   V                 toggle shadows in the direct pass (direct.shadows)
+  I                 toggle indirect light from VPLs (vpl_gather.enabled)
+  ] / [             VPL count x2 / /2 (vpl_sample.count)
+  . / ,             bound b x2 / /2 (vpl_gather.bound; "," from inf goes to 64, "." past 1e6 to inf)
+  P                 toggle the VPLs drawn as points (vpl_overlay.show; bounce 1 yellow, 2 cyan, 3 magenta, 4 white)
   R                 reset the camera to the scene's
   F5                reload shaders                   F12  save a capture (EXR + PNG) of this frame
   H                 print these hotkeys              Esc  quit
 )";
 
+// Keys 1, 2, ... show these tonemap.source buffers.
 const std::vector<std::string> kBufferKeys = {"combined", "direct", "emission", "albedo", "normal", "depth",
-                                              "light_depth"};
+                                              "light_depth", "indirect", "residual"};
+
+// --keys: a character -> its GLFW key. GLFW's codes of printable keys are their US-layout ASCII (upper case).
+int keyOfCharacter(char ch) {
+  const char up = char(std::toupper(static_cast<unsigned char>(ch)));
+  if ((up >= 'A' && up <= 'Z') || (up >= '0' && up <= '9')) return up;
+  for (const int key : {GLFW_KEY_LEFT_BRACKET, GLFW_KEY_RIGHT_BRACKET, GLFW_KEY_COMMA, GLFW_KEY_PERIOD,
+                        GLFW_KEY_MINUS, GLFW_KEY_EQUAL})
+    if (key == up) return key;
+  throw InputError("command line", "", std::string("--keys: no hotkey for \"") + ch + "\" (letters, digits, [ ] , . - =)");
+}
+
+std::string boundText(float b) {
+  if (std::isinf(b)) return "inf (no clamping)";
+  if (b <= 0.0f) return "0 (all transport is residual)";
+  return concat(b, " 1/m^2 (bounding radius ", 1.0 / std::sqrt(double(b)), " m)");
+}
 
 struct FlyCamera {
   Camera camera;
@@ -89,6 +118,7 @@ int viewCommand(int argc, char** argv) {
   Settings overrides(builtinProperties());
   int maxFrames = 0;
   std::filesystem::path captureDir = "captures";
+  std::vector<int> scriptedKeys;  // --keys: pressed one per frame, before it renders
   while (!args.done()) {
     const std::string a = args.next();
     if (a == "--size") {
@@ -97,6 +127,9 @@ int viewCommand(int argc, char** argv) {
     } else if (a == "--set") overrides.setFromString(args.value(a));
     else if (a == "--frames") maxFrames = args.intValue(a, 1, 1 << 30);
     else if (a == "--capture-dir") captureDir = args.value(a);
+    else if (a == "--keys") {
+      for (const char ch : args.value(a)) scriptedKeys.push_back(keyOfCharacter(ch));
+    }
     else if (!a.empty() && a[0] == '-') throw InputError("command line", "", "unknown option " + a);
     else if (scenePath.empty()) scenePath = a;
     else throw InputError("command line", "", "unexpected argument \"" + a + "\"");
@@ -115,17 +148,28 @@ int viewCommand(int argc, char** argv) {
   std::fflush(stdout);
 
   bool captureRequested = false;
+  Settings lastGoodSettings = settings;
   auto setSetting = [&](const std::string& key, const nlohmann::json& value) {
     settings.set(key, value, "viewer", "");
     renderer.setSettings(settings);
   };
-  window.onKey = [&](int key, int action, int) {
-    if (action != GLFW_PRESS) return;
+  auto hasPass = [&](const std::string& name) {
+    const std::vector<std::string> names = renderer.passNames();
+    return std::find(names.begin(), names.end(), name) != names.end();
+  };
+  // Why a setting that needs the VPLs shows nothing (they are only there with lights and vpl_gather.enabled).
+  auto indirectNote = [&]() -> std::string {
+    if (hasPass("vpl_sample")) return "";
+    return scene.lights.empty() ? " (the scene has no lights: no VPLs)" : " (indirect light is off: I turns it on)";
+  };
+  auto handleKey = [&](int key) {
     if (key == GLFW_KEY_ESCAPE) window.requestClose();
     else if (key == GLFW_KEY_H) std::printf("%s", kHotkeys);
-    else if (key >= GLFW_KEY_1 && key < GLFW_KEY_1 + int(kBufferKeys.size())) {
-      setSetting("tonemap.source", kBufferKeys[size_t(key - GLFW_KEY_1)]);
-      logInfo("showing ", kBufferKeys[size_t(key - GLFW_KEY_1)]);
+    else if ((key >= GLFW_KEY_1 && key < GLFW_KEY_1 + int(kBufferKeys.size())) || key == GLFW_KEY_M) {
+      const std::string source = key == GLFW_KEY_M ? "rsm" : kBufferKeys[size_t(key - GLFW_KEY_1)];
+      setSetting("tonemap.source", source);
+      const bool vplBuffer = source == "indirect" || source == "residual" || source == "rsm";
+      logInfo("showing ", source, vplBuffer ? indirectNote() : std::string());
     } else if (key == GLFW_KEY_T) {
       const auto& views = DisplayTransform::views();
       auto it = std::find(views.begin(), views.end(), settings.getEnum("tonemap.view"));
@@ -141,6 +185,31 @@ int viewCommand(int argc, char** argv) {
     } else if (key == GLFW_KEY_V) {
       setSetting("direct.shadows", !settings.getBool("direct.shadows"));
       logInfo("direct.shadows = ", settings.getBool("direct.shadows") ? "true" : "false");
+    } else if (key == GLFW_KEY_I) {
+      setSetting("vpl_gather.enabled", !settings.getBool("vpl_gather.enabled"));
+      logInfo("vpl_gather.enabled = ", settings.getBool("vpl_gather.enabled") ? "true" : "false",
+              settings.getBool("vpl_gather.enabled") ? indirectNote() : std::string());
+    } else if (key == GLFW_KEY_RIGHT_BRACKET || key == GLFW_KEY_LEFT_BRACKET) {
+      const PropertySpec& spec = *builtinProperties().find("vpl_sample.count");
+      const long n = settings.getInt("vpl_sample.count");
+      const long next = key == GLFW_KEY_RIGHT_BRACKET ? n * kVplCountFactor : n / kVplCountFactor;
+      setSetting("vpl_sample.count", int(std::clamp(next, long(spec.minValue), long(spec.maxValue))));
+      logInfo("vpl_sample.count = ", settings.getInt("vpl_sample.count"), indirectNote());
+    } else if (key == GLFW_KEY_PERIOD || key == GLFW_KEY_COMMA) {
+      const double b = settings.getFloat("vpl_gather.bound");
+      nlohmann::json next;
+      if (key == GLFW_KEY_PERIOD) {
+        if (std::isinf(b) || b * kBoundFactor > kBoundToInfinity) next = "inf";
+        else next = b > 0.0 ? b * kBoundFactor : kBoundFromZero;
+      } else {
+        next = std::isinf(b) ? kBoundFromInfinity : b / kBoundFactor;
+      }
+      setSetting("vpl_gather.bound", next);
+      logInfo("vpl_gather.bound = ", boundText(settings.getFloat("vpl_gather.bound")), indirectNote());
+    } else if (key == GLFW_KEY_P) {
+      setSetting("vpl_overlay.show", !settings.getBool("vpl_overlay.show"));
+      logInfo("vpl_overlay.show = ", settings.getBool("vpl_overlay.show") ? "true" : "false",
+              settings.getBool("vpl_overlay.show") ? indirectNote() : std::string());
     } else if (key == GLFW_KEY_R) {
       fly.camera = scene.camera;
     } else if (key == GLFW_KEY_F5) {
@@ -149,11 +218,15 @@ int viewCommand(int argc, char** argv) {
       captureRequested = true;
     }
   };
+  window.onKey = [&](int key, int action, int) {
+    if (action == GLFW_PRESS) handleKey(key);
+  };
   window.onScroll = [&](double, double dy) { fly.dolly(std::pow(kDollyPerScrollStep, float(dy))); };
 
   glm::dvec2 lastCursor = window.cursorPosition();
   auto last = std::chrono::steady_clock::now();
   int frames = 0;
+  size_t nextScriptedKey = 0;
   double titleTimer = 0.0;
   while (!window.shouldClose()) {
     window.pollEvents();
@@ -179,7 +252,21 @@ int viewCommand(int argc, char** argv) {
     const glm::ivec2 fb = window.framebufferSize();
     if (fb.x > 0 && fb.y > 0 && fb != settings.getInt2("render.size"))
       setSetting("render.size", nlohmann::json::array({fb.x, fb.y}));
-    const FrameTimings t = renderer.render(fly.camera, unsigned(frames), double(frames) / 60.0);
+    if (nextScriptedKey < scriptedKeys.size()) handleKey(scriptedKeys[nextScriptedKey++]);
+    FrameTimings t;
+    try {
+      t = renderer.render(fly.camera, unsigned(frames), double(frames) / 60.0);
+      lastGoodSettings = settings;
+    } catch (const InputError& e) {
+      // A combination of settings the renderer refuses (e.g. too many VPL shadow maps for one texture), reached
+      // with the hotkeys: say why and go back to the last settings that rendered, instead of closing the viewer.
+      // If those are what failed (the first frame), there is nothing to go back to.
+      if (frames == 0 || settings.toJson() == lastGoodSettings.toJson()) throw;
+      logError(e.what(), "; back to the previous settings");
+      settings = lastGoodSettings;
+      renderer.setSettings(settings);
+      continue;
+    }
     if (captureRequested) {
       captureRequested = false;
       const std::time_t stamp = std::time(nullptr);
@@ -195,8 +282,13 @@ int viewCommand(int argc, char** argv) {
     titleTimer += dt;
     if (titleTimer > 0.5 || frames == 1) {
       titleTimer = 0.0;
-      std::string title = "manylights  " + settings.getEnum("tonemap.source") + "  |  gpu " +
-                          std::to_string(int(std::lround(t.gpuTotalMs))) + " ms:";
+      std::string title = "manylights  " + settings.getEnum("tonemap.source");
+      if (hasPass("vpl_sample")) {
+        const float b = settings.getFloat("vpl_gather.bound");
+        title += "  |  " + std::to_string(settings.getInt("vpl_sample.count")) + " VPLs, b " +
+                 (std::isinf(b) ? std::string("inf") : concat(b));
+      }
+      title += "  |  gpu " + std::to_string(int(std::lround(t.gpuTotalMs))) + " ms:";
       for (const auto& [name, ms] : t.passMs) title += " " + name + " " + std::to_string(int(std::lround(ms)));
       window.setTitle(title);
     }

@@ -7,10 +7,12 @@
 For each capture script, `manylights capture CAPTURE.json -o <tmp>` renders the frames (exr + stats, with the timing
 warm-up and timed frames of the script, so the GPU times are medians). Every frame is compared with the reference of
 its scene (scene file stem -> <references>/<stem>.<depth>.exr), so frames must use the scene's default camera and the
-reference size (references.json, 128x128 for the shipped scenes). Two comparisons per frame:
+reference size (references.json, 128x128 for the shipped scenes). Two comparisons per frame, and a third one for the
+frames whose layers include `indirect`:
 
     direct   our `direct` + `emission` layers (emission seen directly + spot lights)  vs  reference `direct`
     full     our `combined` layer                                                   vs  reference `full`
+    indirect our `indirect` layer (light reflected at least once, from VPLs)         vs  reference `indirect`
 
 each over the whole image and over a mask of concave corners/edges (where walls meet: pixels whose 5x5 neighbourhood
 holds a surface point within a short distance whose normal differs by more than 45 degrees and which faces it).
@@ -51,13 +53,17 @@ DEFAULT_TECHNIQUE = "direct + shadow maps"
 # an unknown prefix is shown as it is.
 TECHNIQUES = {
     "direct": DEFAULT_TECHNIQUE,
+    "vpl": "VPLs, exact shadow maps",
 }
 COMPARISONS = [
     # name, our layers summed, reference depth, what it measures
     ("direct", ("direct", "emission"), "direct", "direct + seen emission vs reference direct"),
     ("full", ("combined",), "full", "combined vs reference full (all bounces)"),
+    ("indirect", ("indirect",), "indirect", "indirect vs reference indirect (full - direct)"),
 ]
 NEEDED_LAYERS = ("combined", "direct", "emission", "normal", "depth")
+# Comparisons made only for frames that have all their layers (the others are made for every frame).
+OPTIONAL_COMPARISONS = {"indirect"}
 CORNER_ANGLE_DEG = 45.0
 CORNER_RADIUS_PX = 2            # 5x5 neighbourhood
 CORNER_MAX_DISTANCE = 0.06      # x view depth: farther neighbours are occlusion boundaries, not corners
@@ -89,6 +95,12 @@ def technique_of(frame_name: str) -> str:
     return TECHNIQUES.get(prefix, prefix)
 
 
+def comparisons_for(layers) -> list:
+    """The comparisons made for a frame with these layers: every one not optional, and the optional ones whose
+    layers the frame has."""
+    return [c for c in COMPARISONS if c[0] not in OPTIONAL_COMPARISONS or all(l in layers for l in c[1])]
+
+
 def check_capture(path: Path, refs: Path, ref_index: dict) -> dict:
     """Validates what the report needs before anything is rendered; returns the capture's description."""
     cap = load_json(path, "capture script")
@@ -112,6 +124,7 @@ def check_capture(path: Path, refs: Path, ref_index: dict) -> dict:
     if not isinstance(frames, list) or not frames:
         raise BadInput(f"{path}: /frames: a capture needs at least one frame")
     size = (cap.get("settings") or {}).get("render.size")
+    depths = {"direct", "full"}
     for i, fr in enumerate(frames):
         name = fr.get("name", f"frame{i}") if isinstance(fr, dict) else f"frame{i}"
         where = f"{path}: /frames/{i} ({name})"
@@ -126,11 +139,17 @@ def check_capture(path: Path, refs: Path, ref_index: dict) -> dict:
         missing = [l for l in NEEDED_LAYERS if l not in fl]
         if missing:
             raise BadInput(f"{where}: the report needs layers {', '.join(missing)} (layers: {fl})")
+        depths |= {c[2] for c in comparisons_for(fl)}
         fsize = (fr.get("settings") or {}).get("render.size", size)
         if fsize is not None and list(fsize) != ref_size:
             raise BadInput(f"{where}: render.size {fsize} differs from the reference size {ref_size[0]}x{ref_size[1]}")
     if "render.size" in (cap.get("sweep") or {}):
         raise BadInput(f"{path}: /sweep/render.size: the report needs the reference size {info['size']}")
+    for depth in sorted(depths - {"direct", "full"}):
+        ref = refs / f"{stem}.{depth}.exr"
+        if not ref.is_file():
+            raise BadInput(f"{path}: frames with the layers of the '{depth}' comparison need a reference: {ref} "
+                           "not found")
     timing = cap.get("timing") or {}
     return {"path": path, "scene": scene, "stem": stem, "ref_size": ref_size, "info": info,
             "timing": timing}
@@ -244,6 +263,14 @@ def safe_name(s: str) -> str:
 
 # -------------------------------------------------------------------------------------------------------- plots
 
+def sweep_order(v):
+    """Sort key of a swept value: numbers by value, the string "inf" (an unbounded float setting) after them, other
+    strings after those."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return (1, math.inf, str(v)) if v != "inf" else (0, math.inf, "")
+    return (0, float(v), "")
+
+
 def plot_sweeps(rows, out_dir: Path):
     """One figure per swept setting: GPU frame time (x) against relMSE and mean LDR-FLIP (y), for both comparisons;
     one colour per technique, one line per value of the other swept settings (and scene), points labelled with
@@ -256,10 +283,12 @@ def plot_sweeps(rows, out_dir: Path):
     colours = {t: plt.get_cmap("tab10")(i % 10) for i, t in enumerate(techniques)}
     styles = ["-", "--", ":", "-."]
     markers = ["o", "s", "^", "D", "v", "P", "X"]
+    comps = [c for c in COMPARISONS if any(r["comparison"] == c[0] for r in rows)]
     files = []
     for key in keys:
-        fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), constrained_layout=True)
-        for ci, (comp, *_rest) in enumerate(COMPARISONS):
+        fig, axes = plt.subplots(len(comps), 2, figsize=(10, 3.75 * len(comps)), constrained_layout=True,
+                                 squeeze=False)
+        for ci, (comp, *_rest) in enumerate(comps):
             sel = [r for r in rows if r["comparison"] == comp and key in r["sweep"]]
             groups = {}
             for r in sel:
@@ -267,7 +296,7 @@ def plot_sweeps(rows, out_dir: Path):
                 groups.setdefault((r["technique"], r["scene"], others), []).append(r)
             scenes = {g[1] for g in groups}
             for gi, ((tech, scene, others), pts) in enumerate(sorted(groups.items(), key=lambda kv: str(kv[0]))):
-                pts.sort(key=lambda r: r["sweep"][key])
+                pts.sort(key=lambda r: sweep_order(r["sweep"][key]))
                 label = tech + (f" ({scene})" if len(scenes) > 1 else "")
                 if others:
                     label += ", " + ", ".join(f"{k.split('.')[-1]}={v}" for k, v in others)
@@ -394,8 +423,11 @@ def build(args, argv, caps, tmp: Path):
         summary = json.loads((cdir / "capture.json").read_text())
         scene_json = json.loads(cap["scene"].read_text())
         camera = scene_json["camera"]
-        refs = {d: metrics.read_exr_layer(Path(args.references) / f"{cap['stem']}.{d}.exr", d)
-                for d in ("direct", "full")}
+        refs = {}
+        for _comp, _layers, d, _what in COMPARISONS:
+            f = Path(args.references) / f"{cap['stem']}.{d}.exr"
+            if f.is_file():
+                refs[d] = metrics.read_exr_layer(f, d)
         # Times are shown against the fastest configuration of the capture (the first one can be slowed by a cold
         # start).
         base_ms = min(fr["gpu_total_ms"] for fr in summary["frames"]) or 1.0
@@ -407,13 +439,15 @@ def build(args, argv, caps, tmp: Path):
                 raise BadInput(f"{cap['path']}: frame {fr['name']}: {stats['resolution'][0]}x{stats['resolution'][1]}"
                                f" differs from the reference size {cap['info']['size']}")
             exr = cdir / fr["files"]["exr"]
-            layers = {l: metrics.read_exr_layer(exr, l) for l in NEEDED_LAYERS}
+            comps = comparisons_for(exr_layer_names(exr))
+            wanted = list(NEEDED_LAYERS) + [l for c in comps for l in c[1] if l not in NEEDED_LAYERS]
+            layers = {l: metrics.read_exr_layer(exr, l) for l in wanted}
             mask = corner_mask(layers["normal"], layers["depth"], camera)
             emissive = bool(np.any(layers["emission"] > 0))
             config = f"{cap['stem']}/{fr['name']}"
             technique = technique_of(fr["frame"])
             images = []
-            for comp, our_layers, depth, _what in COMPARISONS:
+            for comp, our_layers, depth, _what in comps:
                 ours = sum(layers[l][..., :3].astype(np.float64) for l in our_layers)
                 ref = refs[depth]
                 if ref.shape[:2] != ours.shape[:2]:
@@ -445,6 +479,13 @@ def build(args, argv, caps, tmp: Path):
     print(text_table(header, body))
     write_markdown(args, argv, caps, rows, frames_seen, masks, plots, machine or {}, header, body,
                    tmp / "report.md")
+
+
+def exr_layer_names(path: Path) -> set:
+    """The layer names of an EXR file (channel-name prefixes before the last '.')."""
+    import OpenEXR
+    with OpenEXR.File(str(path), separate_channels=True) as f:
+        return {n.rsplit(".", 1)[0] for n in f.parts[0].channels if "." in n}
 
 
 def write_csv(rows, path):
@@ -481,6 +522,9 @@ def write_markdown(args, argv, caps, rows, frames_seen, masks, plots, gl, header
     L.append(f"```sh\n{cmd}\n```\n")
     L.append("How to read it (every column, the metrics, the plots): README.md, section *Speed against error: the "
              "report*.\n")
+    has_indirect = any(r["comparison"] == "indirect" for r in rows)
+    comp_names = [c[0] for c in COMPARISONS if any(r["comparison"] == c[0] for r in rows)]
+    rows_text = ", ".join(f"`{c}`" for c in comp_names)
     cpu = ""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -506,12 +550,16 @@ def write_markdown(args, argv, caps, rows, frames_seen, masks, plots, gl, header
         nf = i.get("noise_floor_relmse", {})
         L.append(f"  - `{cap['stem']}`: {i.get('spp')} spp, seed {i.get('seed')}, {i.get('size')}, Mitsuba "
                  f"{i.get('mitsuba')} `{i.get('variant')}`; noise floor (relMSE of the reference itself) "
-                 f"direct {nf.get('direct', float('nan')):.1e}, full {nf.get('full', float('nan')):.1e}.")
+                 f"direct {nf.get('direct', float('nan')):.1e}, full {nf.get('full', float('nan')):.1e}"
+                 + (f", indirect {nf.get('indirect', float('nan')):.1e}" if has_indirect else "") + ".")
     L.append("- **Comparisons**: `direct` = our `direct` + `emission` layers (emission seen directly + the spot "
              "lights) against the reference `direct` (emission + direct light from every emitter); `full` = our "
-             "`combined` against the reference `full` (all bounces). **Today `combined` has no indirect light**, "
-             "so the `full` errors are dominated by the missing global illumination (energy ratio well below 1): "
-             "that is the baseline the many-light techniques (VPLs, ISMs, ...) will improve on.")
+             "`combined` (emission + direct + the indirect light from VPLs when `vpl_gather.enabled`, with the "
+             "frame's VPL settings) against the reference `full` (all bounces), so `full` errors include the "
+             "indirect light the frame misses (too few bounces, clamping) or gets wrong."
+             + (" `indirect` (frames with the `indirect` layer) = our `indirect` layer (bounded gather, "
+                "`min(G, b)`) against the reference `indirect` (`full − direct`, light reflected at least once): "
+                "the many-light part alone." if has_indirect else ""))
     L.append(f"- **Metrics** (`scripts/metrics.py`): RMSE in radiance units; relMSE = mean((ours − ref)² / "
              f"(ref² + {metrics.RELMSE_EPSILON})); mean FLIP, LDR (both clamped to [0, 1] and sRGB-encoded) and "
              "HDR (flip-evaluator's HDR-FLIP over its automatic exposure range); energy ratio = sum(ours) / "
@@ -546,15 +594,18 @@ def write_markdown(args, argv, caps, rows, frames_seen, masks, plots, gl, header
     L.append("")
     if plots:
         L.append("## Time against error\n")
-        L.append("For each swept setting: median GPU frame time (x, log) against relMSE (y, log) and mean LDR-FLIP (y), top "
-                 "row `direct`, bottom row `full`. One colour per technique, one line per value of the other swept "
-                 "settings; each point is labelled with the swept value. Down-left is better.\n")
+        L.append("For each swept setting: median GPU frame time (x, log) against relMSE (y, log) and mean LDR-FLIP (y), "
+                 f"one row per comparison ({rows_text}, top to bottom). One colour per technique, one line per value "
+                 "of the other swept settings; each point is labelled with the swept value. Down-left is better.\n")
         for key, name in plots:
             L.append(f"### `{key}`\n\n![time against error, {key}]({name})\n")
     L.append("## Image strips\n")
     L.append("Per frame: top row `direct` — ours | reference | LDR-FLIP error map (magma: black 0, white 1); "
-             "bottom row `full` — the same for `combined` against `full`. Images are linear radiance clamped to "
-             "[0, 1] and sRGB-encoded (no tone mapping), at the reference size.\n")
+             "second row `full` — the same for `combined` against `full`"
+             + ("; third row (frames with the `indirect` layer) `indirect` against the reference `indirect`"
+                if has_indirect else "")
+             + ". Images are linear radiance clamped to [0, 1] and sRGB-encoded (no tone mapping), at the "
+             "reference size.\n")
     for config, sname, _e, npx in frames_seen:
         L.append(f"- `{config}`: ![{config}](strips/{sname})")
     L.append("")

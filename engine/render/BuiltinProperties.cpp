@@ -8,6 +8,7 @@
 #include "passes/shadow_exact/ShadowExactPass.h"
 #include "passes/tonemap/TonemapPass.h"
 #include "passes/vpl_gather/VplGatherPass.h"
+#include "passes/vpl_overlay/VplOverlayPass.h"
 #include "passes/vpl_sample/VplSamplePass.h"
 
 namespace ml {
@@ -27,6 +28,7 @@ PropertyRegistry makeRegistry() {
   VplGatherPass::registerSettings(r);
   CompositePass::registerSettings(r);
   TonemapPass::registerSettings(r);
+  VplOverlayPass::registerSettings(r);
   return r;
 }
 }  // namespace

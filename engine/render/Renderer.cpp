@@ -18,6 +18,7 @@
 #include "passes/shadow_exact/ShadowExactPass.h"
 #include "passes/tonemap/TonemapPass.h"
 #include "passes/vpl_gather/VplGatherPass.h"
+#include "passes/vpl_overlay/VplOverlayPass.h"
 #include "passes/vpl_sample/VplSamplePass.h"
 #include "shared/Lights.h"
 
@@ -114,6 +115,7 @@ void Renderer::buildPasses() {
   }
   mPasses.push_back(std::make_unique<CompositePass>());
   mPasses.push_back(std::make_unique<TonemapPass>());
+  if (indirect) mPasses.push_back(std::make_unique<VplOverlayPass>());  // draws over tonemap.display
 }
 
 void Renderer::setSettings(const Settings& settings) {

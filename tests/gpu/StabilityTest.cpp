@@ -15,7 +15,8 @@ class StabilityGpu : public GpuTest {};
 class DeterminismGpu : public GpuTest {};
 
 const glm::ivec2 kSize{40, 36};
-const std::vector<std::string> kSmallShadows = {"light_shadow.resolution=64"};
+const std::vector<std::string> kSmallShadows = {"light_shadow.resolution=64", "vpl_sample.count=128",
+                                                "shadow_exact.resolution=16", "rsm.resolution=64"};
 
 // A floor and a back wall, then the given objects and lights (JSON array bodies).
 std::string sceneJson(
@@ -61,8 +62,51 @@ void expectFinite(const Scene& scene, const Camera& camera, const std::string& w
       EXPECT_EQ(bad, 0u) << "shadow map layer " << i;
     }
   }
+  for (const char* name : {"rsm.position", "rsm.normal", "rsm.flux", "shadow_exact.atlas"}) {
+    if (!renderer.resources().has(name)) continue;
+    const gl::Texture& t = renderer.resources().get(name);
+    for (int i = 0; i < std::max(1, t.layers()); ++i) {
+      size_t bad = 0;
+      for (float v : t.readFloats(i)) bad += !std::isfinite(v);
+      EXPECT_EQ(bad, 0u) << name << " layer " << i;
+    }
+  }
+  if (renderer.resources().hasBuffer("vpl_sample.vpls")) {
+    const int count = renderer.settings().getInt("vpl_sample.count");
+    std::vector<float> v(size_t(count) * 12);
+    renderer.resources().getBuffer("vpl_sample.vpls").read(0, v.size() * sizeof(float), v.data());
+    size_t bad = 0;
+    for (float x : v) bad += !std::isfinite(x);
+    EXPECT_EQ(bad, 0u) << "VPL list";
+  }
   const DisplayImage display = renderer.readDisplay();
   EXPECT_EQ(display.rgba8.size(), size_t(kSize.x) * kSize.y * 4);
+}
+
+std::vector<std::string> withSmall(std::vector<std::string> extra) {
+  std::vector<std::string> s = kSmallShadows;
+  s.insert(s.end(), extra.begin(), extra.end());
+  return s;
+}
+
+TEST_F(StabilityGpu, IndirectLightHardCases) {
+  // VPLs lie on the very surfaces the G-buffer sees (a VPL on the receiver, coincident points); the spot grazing
+  // the floor makes VPLs whose light leaves at grazing angles; bounds from 0 to huge; one VPL; every bounce.
+  const Scene box = loadSceneText(sceneJson(
+      R"({"type": "box", "material": "red", "size": [0.3, 0.3, 0.3], "transform": {"translate": [0, 0.15, 0]}})",
+      spot({0, 1.5f, 0.5f}, {0, -1, -0.3f})));
+  for (const std::string b : {"0", "1e-30", "1", "1e30", "3.4e38", "inf"})
+    expectFinite(box, box.camera, "bound " + b, withSmall({"vpl_gather.bound=" + b}));
+  expectFinite(box, box.camera, "one VPL, 4 bounces", withSmall({"vpl_sample.count=1", "vpl_sample.bounces=4"}));
+  expectFinite(box, box.camera, "4 bounces, uniform, interleave 8",
+               withSmall({"vpl_sample.bounces=4", "vpl_sample.strategy=uniform", "vpl_gather.interleave=8",
+                          "vpl_gather.bound=inf"}));
+  const Scene grazing = loadSceneText(sceneJson("", spot({0, 0.001f, 0}, {1, 0, 0})));
+  expectFinite(grazing, grazing.camera, "spot grazing the floor, unbounded",
+               withSmall({"vpl_gather.bound=inf", "vpl_sample.bounces=2"}));
+  // A camera touching a lit surface: receivers at the VPLs' positions.
+  expectFinite(box, makeCamera({0, 0.001f, 0.3f}, {0, 0, 0.3f}, {0, 0, -1}, 60.0f), "camera on the floor",
+               withSmall({"vpl_gather.bound=inf"}));
 }
 
 TEST_F(StabilityGpu, SpotLightOnTheFloor) {

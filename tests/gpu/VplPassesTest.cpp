@@ -176,5 +176,287 @@ TEST_F(VplPassesGpu, ShadowAtlasHoldsRayCastDistances) {
   EXPECT_GT(double(agree) / total, 0.97) << agree << " of " << total << " texels within 1 % of the ray-cast distance";
 }
 
+// ---- vpl_gather -------------------------------------------------------------------------------------------
+
+// One VPL: a spot light 0.5 m below a 4 cm reflector (albedo 0.8, facing down) sends everything onto it, so the
+// single VPL (vpl_sample.count = 1) carries its whole reflected flux; the floor 1 m below it receives
+// E(x) = Φ/π · min(G, b) with G = h²/d⁴ (both cosines h/d) and nothing from the spot itself.
+std::string oneVplSceneJson() {
+  return R"({"version": 1,
+    "camera": {"position": [0, 2.5, 0.01], "target": [0, 0, 0], "up": [0, 0, -1], "fov_y_deg": 60},
+    "materials": {"floor": {"albedo": [0.6, 0.6, 0.6]}, "mirror": {"albedo": [0.8, 0.8, 0.8]}},
+    "objects": [
+      {"type": "quad", "material": "floor", "size": [4, 4], "transform": {"rotate_deg": [1, 0, 0, -90]}},
+      {"type": "quad", "material": "mirror", "size": [0.04, 0.04],
+       "transform": {"translate": [0, 1, 0], "rotate_deg": [1, 0, 0, 90]}}],
+    "lights": [{"type": "spot", "position": [0, 0.5, 0], "direction": [0, 1, 0], "intensity": [10, 10, 10],
+                "cutoff_angle_deg": 1.5, "beam_width_deg": 1}]})";
+}
+
+struct FloorPixel {
+  int x = 0, y = 0;
+  glm::dvec3 position{0.0};
+};
+
+// Pixels of the floor (position.y == 0) from the G-buffer, in image order.
+std::vector<FloorPixel> floorPixels(const Renderer& renderer) {
+  int nc = 0;
+  const std::vector<float> pos = readResourceTopDown(renderer, "gbuffer.position", &nc);
+  const int w = renderer.size().x, h = renderer.size().y;
+  std::vector<FloorPixel> out;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t i = (size_t(y) * w + x) * 4;
+      if (pos[i + 3] == 0.0f || std::abs(pos[i + 1]) > 1e-6f) continue;
+      out.push_back({x, y, {pos[i], pos[i + 1], pos[i + 2]}});
+    }
+  return out;
+}
+
+TEST_F(VplPassesGpu, OneVplOverAFloorMatchesTheClosedForm) {
+  const Scene scene = loadSceneText(oneVplSceneJson());
+  const glm::ivec2 size(64, 64);
+  for (const std::string bound : {"inf", "0.5", "2"}) {
+    Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=1", "vpl_gather.bound=" + bound,
+                                                        "vpl_gather.visibility=exact"}));
+    const LayeredImage img = renderLayers(renderer, scene.camera, {"indirect", "residual", "direct"});
+    const gpu::VplGpu vpl = readVpls(renderer, 1)[0];
+    const glm::dvec3 y(vpl.positionBounce);
+    EXPECT_NEAR(y.y, 1.0, 1e-5);
+    EXPECT_NEAR(double(vpl.normal.y), -1.0, 1e-6);
+    const double flux = vpl.flux.x;
+    EXPECT_NEAR(flux / (0.8 * double(spotTotalPower(scene.lights[0]).x)), 1.0, 3e-3) << "all power reflected";
+    const double b = bound == "inf" ? std::numeric_limits<double>::infinity() : std::stod(bound);
+    double worst = 0.0, worstResidual = 0.0;
+    const auto pixels = floorPixels(renderer);
+    ASSERT_GT(pixels.size(), size_t(size.x * size.y / 2));
+    for (const FloorPixel& p : pixels) {
+      const glm::dvec3 d = y - p.position;
+      const double h = d.y, d2 = glm::dot(d, d);
+      const double g = h * h / (d2 * d2);
+      const double expected = 0.6 / kPi * flux / kPi * std::min(g, b);
+      const double expectedResidual = 0.6 / kPi * flux / kPi * std::max(g - b, 0.0);
+      const double got = layer(img, "indirect").at(p.x, p.y, 0), gotResidual = layer(img, "residual").at(p.x, p.y, 0);
+      worst = std::max(worst, relativeError(got, expected, 1e-9));
+      worstResidual = std::max(worstResidual, std::abs(gotResidual - expectedResidual) / (0.6 / kPi * flux / kPi * g));
+      EXPECT_EQ(layer(img, "direct").at(p.x, p.y, 0), 0.0f) << "the spot light only reaches the reflector";
+    }
+    std::printf("one VPL, b = %s: worst relative error of the floor's indirect radiance %.2e, of the residual %.2e\n",
+                bound.c_str(), worst, worstResidual);
+    EXPECT_LT(worst, 2e-3) << "b = " << bound;  // RGBA16F albedo in the G-buffer
+    EXPECT_LT(worstResidual, 2e-3) << "b = " << bound;
+  }
+}
+
+// CPU gather at every covered pixel with the VPLs the GPU chose: Σ Φ_i/π · min(G, b) · V, V by ray casting.
+struct CpuGather {
+  std::vector<glm::dvec3> irradiance;  // per pixel, image order (before ρ/π)
+  std::vector<bool> covered;
+};
+CpuGather cpuGather(const Renderer& renderer, const Scene& scene, const std::vector<gpu::VplGpu>& vpls, double bound,
+                    bool visibility) {
+  int nc = 0;
+  const std::vector<float> pos = readResourceTopDown(renderer, "gbuffer.position", &nc);
+  const std::vector<float> nrm = readResourceTopDown(renderer, "gbuffer.normal", &nc);
+  const std::vector<Triangle> tris = sceneTriangles(scene);
+  const size_t n = pos.size() / 4;
+  CpuGather out{std::vector<glm::dvec3>(n, glm::dvec3(0.0)), std::vector<bool>(n, false)};
+  for (size_t i = 0; i < n; ++i) {
+    if (pos[i * 4 + 3] == 0.0f) continue;
+    out.covered[i] = true;
+    const glm::dvec3 x(pos[i * 4], pos[i * 4 + 1], pos[i * 4 + 2]), nx(nrm[i * 4], nrm[i * 4 + 1], nrm[i * 4 + 2]);
+    for (const gpu::VplGpu& v : vpls) {
+      if (v.positionBounce.w == 0.0f) continue;
+      const glm::dvec3 y(v.positionBounce), ny(v.normal);
+      const double g = manylight::geometryTerm(x, nx, y, ny);
+      if (g <= 0.0) continue;
+      if (visibility) {
+        const glm::dvec3 d = y - x;
+        const double dist = glm::length(d);
+        if (occluded(tris, x, d / dist, 1e-3, dist - 1e-3)) continue;
+      }
+      out.irradiance[i] += glm::dvec3(v.flux) / kPi * manylight::boundedG(g, bound);
+    }
+  }
+  return out;
+}
+
+TEST_F(VplPassesGpu, GatherMatchesACpuGatherOnTheCornellBox) {
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  const glm::ivec2 size(40, 40);
+  const int count = 96;
+  for (const std::string visibility : {"none", "exact"}) {
+    Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=" + std::to_string(count), "vpl_gather.bound=4",
+                                                        "vpl_gather.visibility=" + visibility,
+                                                        "shadow_exact.resolution=64"}));
+    const LayeredImage img = renderLayers(renderer, scene.camera, {"indirect", "albedo"});
+    const std::vector<gpu::VplGpu> vpls = readVpls(renderer, count);
+    const CpuGather cpu = cpuGather(renderer, scene, vpls, 4.0, visibility == "exact");
+    double sumGpu = 0.0, sumCpu = 0.0, worst = 0.0;
+    int pixels = 0, close = 0;
+    for (int yy = 0; yy < size.y; ++yy)
+      for (int xx = 0; xx < size.x; ++xx) {
+        const size_t i = size_t(yy) * size.x + xx;
+        if (!cpu.covered[i]) continue;
+        const double albedo = layer(img, "albedo").at(xx, yy, 0);
+        const double expected = albedo / kPi * cpu.irradiance[i].x;
+        const double got = layer(img, "indirect").at(xx, yy, 0);
+        sumGpu += got;
+        sumCpu += expected;
+        const double err = relativeError(got, expected, 1e-3 * albedo / kPi * double(vpls[0].flux.x));
+        worst = std::max(worst, err);
+        ++pixels;
+        close += err < 0.05;
+      }
+    std::printf("gather vs CPU (%s visibility, %d VPLs): energy ratio %.5f, %d of %d pixels within 5 %%, worst %.3g\n",
+                visibility.c_str(), count, sumGpu / sumCpu, close, pixels, worst);
+    if (visibility == "none") {
+      EXPECT_LT(worst, 2e-3);
+    } else {
+      // Shadow-map visibility differs from ray casting near contact edges and silhouettes (texel size, bias).
+      EXPECT_NEAR(sumGpu / sumCpu, 1.0, 0.03);
+      EXPECT_GT(double(close) / pixels, 0.85);
+    }
+  }
+}
+
+TEST_F(VplPassesGpu, BoundedPlusResidualIsTheUnboundedGather) {
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  const glm::ivec2 size(48, 48);
+  auto render = [&](const std::string& bound, int k) {
+    Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=256", "vpl_gather.bound=" + bound,
+                                                        "vpl_gather.interleave=" + std::to_string(k)}));
+    return renderLayers(renderer, scene.camera, {"indirect", "residual"});
+  };
+  for (int k : {1, 3}) {
+    const LayeredImage full = render("inf", k);
+    for (const std::string bound : {"0", "1", "16"}) {
+      const LayeredImage part = render(bound, k);
+      double worst = 0.0;
+      for (size_t i = 0; i < layer(full, "indirect").data.size(); ++i) {
+        if (i % 4 == 3) continue;  // alpha
+        const double sum = double(layer(part, "indirect").data[i]) + layer(part, "residual").data[i];
+        worst = std::max(worst, relativeError(sum, layer(full, "indirect").data[i], 1e-4));
+      }
+      EXPECT_LT(worst, 1e-4) << "k = " << k << ", b = " << bound;
+      if (bound == "0") {
+        for (float v : layer(part, "indirect").data) EXPECT_TRUE(v == 0.0f || v == 1.0f) << "b = 0 bounds to zero";
+      }
+    }
+  }
+}
+
+TEST_F(VplPassesGpu, InterleavedSamplingKeepsTheEnergy) {
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  const glm::ivec2 size(96, 96);
+  auto indirectSum = [&](int k) {
+    Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=1024", "vpl_gather.interleave=" + std::to_string(k)}));
+    const LayeredImage img = renderLayers(renderer, scene.camera, {"indirect"});
+    double s = 0.0;
+    const ImageLayer& l = layer(img, "indirect");
+    for (int y = 0; y < l.height; ++y)
+      for (int x = 0; x < l.width; ++x) s += l.at(x, y, 0) + l.at(x, y, 1) + l.at(x, y, 2);
+    return s;
+  };
+  const double reference = indirectSum(1);
+  for (int k : {2, 4}) {
+    const double ratio = indirectSum(k) / reference;
+    std::printf("interleave k = %d: indirect energy / k = 1: %.4f\n", k, ratio);
+    EXPECT_NEAR(ratio, 1.0, 0.03) << "k = " << k;
+  }
+}
+
+// ---- the integrating sphere (DESIGN.md §6) ------------------------------------------------------------------
+
+TEST_F(VplPassesGpu, IntegratingSphereIndirectIsUniformAndAnalytic) {
+  const Scene scene = loadSceneFile(shippedScene("integrating_sphere.json"));
+  const double rho = 0.5, radius = 1.0;
+  const double power = spotTotalPower(scene.lights[0]).x;
+  const glm::ivec2 size(48, 48);
+  // Nothing inside a sphere occludes anything: visibility "none" is exact here (and spares 20k-triangle shadow
+  // maps); ExactVisibilityDoesNotShadowTheSphere checks that the shadow maps agree.
+  for (int bounces = 1; bounces <= 3; ++bounces) {
+    Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=2048", "vpl_gather.bound=inf",
+                                                        "vpl_gather.visibility=none",
+                                                        "vpl_sample.bounces=" + std::to_string(bounces)}));
+    const LayeredImage img = renderLayers(renderer, scene.camera, {"indirect", "albedo"});
+    const double expected = rho * power / (4.0 * kPi * radius * radius) * (1.0 - std::pow(rho, bounces)) / (1.0 - rho);
+    double sum = 0.0, lo = 1e30, hi = 0.0;
+    int n = 0;
+    for (int y = 0; y < size.y; ++y)
+      for (int x = 0; x < size.x; ++x) {
+        const double albedo = layer(img, "albedo").at(x, y, 0);
+        if (albedo <= 0.0) continue;
+        const double e = layer(img, "indirect").at(x, y, 0) * kPi / albedo;
+        sum += e;
+        lo = std::min(lo, e);
+        hi = std::max(hi, e);
+        ++n;
+      }
+    ASSERT_EQ(n, size.x * size.y) << "the camera sees only the sphere";
+    const double mean = sum / n;
+    std::printf("integrating sphere, %d bounce(s): mean E %.5f, analytic %.5f (ratio %.4f), min/max %.5f / %.5f\n",
+                bounces, mean, expected, mean / expected, lo, hi);
+    EXPECT_NEAR(mean / expected, 1.0, 0.01) << bounces << " bounces";
+    EXPECT_LT((hi - lo) / mean, 0.02) << "uniform over the wall";
+  }
+  // With b below G = 1/(4R²) everywhere, the gather keeps b / G of the energy.
+  Renderer clamped(scene, makeSettings(scene, size, {"vpl_sample.count=1024", "vpl_gather.bound=0.1",
+                                                     "vpl_gather.visibility=none"}));
+  Renderer unclamped(scene, makeSettings(scene, size, {"vpl_sample.count=1024", "vpl_gather.bound=inf",
+                                                       "vpl_gather.visibility=none"}));
+  const LayeredImage a = renderLayers(clamped, scene.camera, {"indirect", "residual"});
+  const LayeredImage b = renderLayers(unclamped, scene.camera, {"indirect"});
+  double kept = 0.0, all = 0.0;
+  for (size_t i = 0; i < layer(a, "indirect").data.size(); i += 4) {
+    kept += layer(a, "indirect").data[i];
+    all += layer(b, "indirect").data[i];
+  }
+  std::printf("integrating sphere, b = 0.1 /m²: %.4f of the energy kept (G = 1/(4R²) = 0.25 gives 0.4)\n", kept / all);
+  EXPECT_NEAR(kept / all, 0.1 / 0.25, 0.01);
+}
+
+TEST_F(VplPassesGpu, ExactVisibilityDoesNotShadowTheSphere) {
+  // A concave, curved receiver lit by VPLs on the same surface: the hardest case for shadow-map bias.
+  const Scene scene = loadSceneFile(shippedScene("integrating_sphere.json"));
+  auto sum = [&](const std::string& visibility) {
+    Renderer renderer(scene, makeSettings(scene, {32, 32}, {"vpl_sample.count=128", "vpl_gather.bound=inf",
+                                                            "vpl_gather.visibility=" + visibility}));
+    const LayeredImage img = renderLayers(renderer, scene.camera, {"indirect"});
+    double s = 0.0;
+    for (size_t i = 0; i < layer(img, "indirect").data.size(); i += 4) s += layer(img, "indirect").data[i];
+    return s;
+  };
+  const double ratio = sum("exact") / sum("none");
+  std::printf("integrating sphere: exact / no visibility = %.4f\n", ratio);
+  EXPECT_GT(ratio, 0.99);
+  EXPECT_LE(ratio, 1.0 + 1e-6);
+}
+
+TEST_F(VplPassesGpu, BounceVplsLieOnTheSceneAndCarryTheReflectedFlux) {
+  const Scene scene = loadSceneFile(shippedScene("integrating_sphere.json"));
+  const int count = 700;
+  Renderer renderer(scene, makeSettings(scene, {32, 32}, {"vpl_sample.count=" + std::to_string(count),
+                                                          "vpl_sample.bounces=3", "vpl_gather.visibility=none"}));
+  renderer.render(scene.camera, 0, 0.0);
+  const std::vector<int> counts = manylight::vplCountsPerBounce(count, 3);
+  const std::vector<gpu::VplGpu> vpls = readVpls(renderer, count);
+  std::vector<double> flux(4, 0.0);
+  for (int i = 0; i < count; ++i) {
+    const gpu::VplGpu& v = vpls[size_t(i)];
+    const int expectedBounce = i < counts[0] ? 1 : i < counts[0] + counts[1] ? 2 : 3;
+    ASSERT_EQ(int(v.positionBounce.w), expectedBounce) << "VPL " << i;
+    EXPECT_NEAR(glm::length(glm::vec3(v.positionBounce)), 1.0, 0.01) << "on the sphere";
+    EXPECT_LT(glm::dot(glm::vec3(v.normal), glm::vec3(v.positionBounce)), -0.99f) << "normal faces inwards";
+    flux[size_t(expectedBounce)] += v.flux.x;
+  }
+  const double power = spotTotalPower(scene.lights[0]).x;
+  for (int b = 1; b <= 3; ++b) {
+    std::printf("bounce %d: %d VPLs carry %.5f W, ρ^%d Φ = %.5f W\n", b, counts[size_t(b - 1)], flux[size_t(b)], b,
+                std::pow(0.5, b) * power);
+    EXPECT_NEAR(flux[size_t(b)] / (std::pow(0.5, b) * power), 1.0, 0.01) << "bounce " << b;
+  }
+}
+
 }  // namespace
 }  // namespace ml::gputest

@@ -1,0 +1,224 @@
+// Closed forms of the many-light formulas (DESIGN.md §3, §6): the robust frame, the paraboloid map, texel solid
+// angles, the bounded and residual geometry terms, one VPL over a quad, and the unbiasedness of the VPL sampler.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "passes/common/ManyLightMath.h"
+
+namespace ml::manylight {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(ManyLightFrame, OrthonormalForEveryAxisAndRandomNormals) {
+  std::vector<glm::dvec3> normals = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1},
+                                     glm::normalize(glm::dvec3(1e-9, 0, -1)), glm::normalize(glm::dvec3(0, 1e-9, 1))};
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g;
+  for (int i = 0; i < 1000; ++i) normals.push_back(glm::normalize(glm::dvec3(g(rng), g(rng), g(rng))));
+  for (const glm::dvec3& n : normals) {
+    glm::dvec3 t, b;
+    orthonormalFrame(n, t, b);
+    EXPECT_NEAR(glm::length(t), 1.0, 1e-12);
+    EXPECT_NEAR(glm::length(b), 1.0, 1e-12);
+    EXPECT_NEAR(glm::dot(t, b), 0.0, 1e-12);
+    EXPECT_NEAR(glm::dot(t, n), 0.0, 1e-12);
+    EXPECT_NEAR(glm::dot(b, n), 0.0, 1e-12);
+    EXPECT_NEAR(glm::dot(glm::cross(t, b), n), 1.0, 1e-12) << "right-handed";
+  }
+}
+
+TEST(ManyLightParaboloid, RoundTripAndEdges) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 2000; ++i) {
+    glm::dvec3 d(u(rng), u(rng), std::abs(u(rng)));
+    d = glm::normalize(d);
+    const glm::dvec2 uv = paraboloidFromDirection(d);
+    EXPECT_LE(glm::length(uv), 1.0 + 1e-12);
+    const glm::dvec3 back = directionFromParaboloid(uv);
+    EXPECT_NEAR(glm::length(back - d), 0.0, 1e-12);
+  }
+  // The normal maps to the centre, the horizon to the unit circle.
+  EXPECT_NEAR(glm::length(paraboloidFromDirection({0, 0, 1})), 0.0, 1e-15);
+  for (double a = 0.0; a < 2.0 * kPi; a += 0.1)
+    EXPECT_NEAR(glm::length(paraboloidFromDirection({std::cos(a), std::sin(a), 0.0})), 1.0, 1e-12);
+}
+
+TEST(ManyLightParaboloid, SolidAngleDensityIntegratesToTheHemisphere) {
+  // ∫ over the unit disc of 4 / (1 + r²)² du dv = 2π, and with cos θ / π weighting it is 1.
+  const int n = 2000;
+  double omega = 0.0, cosine = 0.0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const glm::dvec2 uv((i + 0.5) / n * 2 - 1, (j + 0.5) / n * 2 - 1);
+      if (glm::dot(uv, uv) >= 1.0) continue;
+      const double w = paraboloidSolidAngleDensity(uv) * (4.0 / n / n);
+      omega += w;
+      cosine += w * directionFromParaboloid(uv).z / kPi;
+    }
+  EXPECT_NEAR(omega / (2 * kPi), 1.0, 2e-3);
+  EXPECT_NEAR(cosine, 1.0, 2e-3);
+}
+
+TEST(ManyLightSolidAngle, CubeFacesCoverTheSphere) {
+  // A 90° square map is one face of a cube: 4π/6; its texels add up to it exactly.
+  EXPECT_NEAR(rectangleSolidAngle(-1, 1, -1, 1), 4.0 * kPi / 6.0, 1e-12);
+  double sum = 0.0;
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 16; ++i) sum += perspectiveTexelSolidAngle(i, j, 16, 1.0);
+  EXPECT_NEAR(sum, 4.0 * kPi / 6.0, 1e-12);
+  // A tiny texel straight ahead: area / distance².
+  EXPECT_NEAR(rectangleSolidAngle(-1e-3, 1e-3, -1e-3, 1e-3), 4e-6, 4e-6 * 2e-6);  // area / d², to O(x²)
+}
+
+TEST(ManyLightGeometry, BoundedPlusResidualIsG) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 10000; ++i) {
+    const glm::dvec3 x(u(rng), u(rng), u(rng)), y = x + glm::dvec3(u(rng), u(rng), u(rng)) * std::pow(10.0, 2 * u(rng));
+    const glm::dvec3 nx = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)));
+    const glm::dvec3 ny = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)));
+    const double g = geometryTerm(x, nx, y, ny);
+    ASSERT_TRUE(std::isfinite(g));
+    ASSERT_GE(g, 0.0);
+    for (double b : {0.0, 1e-3, 1.0, 10.0, 1e6, std::numeric_limits<double>::infinity()}) {
+      EXPECT_DOUBLE_EQ(boundedG(g, b) + residualG(g, b), g);
+      EXPECT_LE(boundedG(g, b), b);
+    }
+  }
+  // The residual only exists inside the bounding radius 1/√b.
+  const double b = 4.0;
+  for (double d = 0.01; d < 2.0; d += 0.01) {
+    const double g = geometryTerm({0, 0, 0}, {0, 0, 1}, {0, 0, d}, {0, 0, -1});
+    EXPECT_NEAR(g, 1.0 / (d * d), 1e-9 / (d * d));
+    if (d >= 1.0 / std::sqrt(b)) {
+      EXPECT_EQ(residualG(g, b), 0.0);
+    }
+  }
+  // Coincident points and points behind either surface give nothing.
+  EXPECT_EQ(geometryTerm({1, 2, 3}, {0, 0, 1}, {1, 2, 3}, {0, 0, -1}), 0.0);
+  EXPECT_EQ(geometryTerm({0, 0, 0}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}), 0.0);
+  EXPECT_EQ(geometryTerm({0, 0, 0}, {0, 0, -1}, {0, 0, 1}, {0, 0, -1}), 0.0);
+}
+
+TEST(ManyLightGeometry, OneVplOverAQuad) {
+  // A VPL of flux Φ at height h facing down onto the plane z = 0: E(r) = Φ/π · h² / (h² + r²)², whose integral
+  // over the whole plane is Φ (everything it emits lands there); with the bound b the plane receives
+  // Φ/π · ∫ min(h²/d⁴, b) dA, a closed form: within r0 where h²/d⁴ = b the integrand is b.
+  const double flux = 2.0, h = 0.5;
+  const glm::dvec3 y(0, 0, h), ny(0, 0, -1), nx(0, 0, 1);
+  for (double r : {0.0, 0.1, 0.5, 2.0}) {
+    const double e = flux / kPi * geometryTerm({r, 0, 0}, nx, y, ny);
+    EXPECT_NEAR(e, flux / kPi * h * h / std::pow(h * h + r * r, 2), 1e-12);
+  }
+  auto integrate = [&](double b) {
+    // Radial integral of min(G, b) · 2π r dr, numerically, to r = 1000 h.
+    double sum = 0.0;
+    const int n = 400000;
+    const double rMax = 1000.0 * h;
+    for (int i = 0; i < n; ++i) {
+      const double t0 = double(i) / n, t1 = double(i + 1) / n;
+      const double r0 = rMax * t0 * t0, r1 = rMax * t1 * t1, r = 0.5 * (r0 + r1);
+      sum += boundedG(geometryTerm({r, 0, 0}, nx, y, ny), b) * 2.0 * kPi * r * (r1 - r0);
+    }
+    return flux / kPi * sum;
+  };
+  EXPECT_NEAR(integrate(std::numeric_limits<double>::infinity()) / flux, 1.0, 1e-4);
+  const double b = 1.0;  // 1/h⁴ = 16 > b: the bound clips a disc around the foot point
+  const double d0 = std::pow(1.0 / b * h * h, 0.25);  // h²/d⁴ = b
+  const double r0 = std::sqrt(d0 * d0 - h * h);
+  // ∫_0^r0 b 2πr dr + ∫_r0^∞ h²/(h²+r²)² 2πr dr = π b r0² + π h² / d0²
+  const double closed = flux / kPi * (kPi * b * r0 * r0 + kPi * h * h / (d0 * d0));
+  EXPECT_NEAR(integrate(b) / closed, 1.0, 1e-4);
+  EXPECT_LT(closed, flux) << "clamping loses energy";
+}
+
+TEST(ManyLightSampling, CountsPerBounceAndSourceSelection) {
+  for (int total : {1, 2, 3, 4, 5, 100, 1024, 4096, 16384})
+    for (int bounces = 1; bounces <= 4; ++bounces) {
+      const std::vector<int> c = vplCountsPerBounce(total, bounces);
+      ASSERT_EQ(int(c.size()), bounces);
+      int sum = 0;
+      for (int v : c) sum += v;
+      EXPECT_EQ(sum, total);
+      for (size_t b = 1; b < c.size(); ++b) EXPECT_LE(c[b], c[b - 1]);
+    }
+  // Each previous VPL continues with probability sources / previous over the random offset.
+  const int previous = 1000, sources = 64;
+  std::vector<int> chosen(previous, 0);
+  const int trials = 20000;
+  for (int t = 0; t < trials; ++t) {
+    const float offset = (float(t) + 0.5f) / float(trials);
+    for (int s = 0; s < sources; ++s) ++chosen[size_t(bounceSourceIndex(s, sources, previous, offset))];
+  }
+  for (int c : chosen) EXPECT_NEAR(double(c) / trials, double(sources) / previous, 2e-3);
+}
+
+TEST(ManyLightSampling, ImportanceAndUniformSamplersAreUnbiased) {
+  // Two RSM layers of random flux (some texels dark); the estimator Σ_i Φ_i f(p_i) over N VPLs must average,
+  // over seeds, to the full sum Σ_p Φ_p f(p) (mean within 4 standard errors).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int w = 13, h = 9;
+  std::vector<std::vector<double>> flux(2, std::vector<double>(size_t(w) * h));
+  std::vector<std::vector<double>> f(2, std::vector<double>(size_t(w) * h));
+  double exact = 0.0;
+  for (int l = 0; l < 2; ++l)
+    for (size_t i = 0; i < flux[size_t(l)].size(); ++i) {
+      flux[size_t(l)][i] = u(rng) < 0.3 ? 0.0 : u(rng) * (l + 1);
+      f[size_t(l)][i] = u(rng) * u(rng) * 10.0;
+      exact += flux[size_t(l)][i] * f[size_t(l)][i];
+    }
+  for (const bool uniform : {false, true}) {
+    std::vector<WeightPyramid> layers;
+    for (int l = 0; l < 2; ++l) {
+      std::vector<double> weights = flux[size_t(l)];
+      if (uniform)
+        for (double& x : weights) x = x > 0.0 ? 1.0 : 0.0;
+      layers.push_back(WeightPyramid::build(weights, w, h));
+    }
+    const int count = 16, seeds = 4000;
+    double mean = 0.0, m2 = 0.0;
+    for (int seed = 0; seed < seeds; ++seed) {
+      const BounceRandom r = bounceRandom(uint32_t(seed), 1);
+      double estimate = 0.0;
+      for (int i = 0; i < count; ++i) {
+        const SampledTexel s = sampleTexel(layers, shiftedHammersley(uint32_t(i), uint32_t(count), r.shift), count);
+        ASSERT_GE(s.layer, 0);
+        const size_t t = size_t(s.texel.y) * w + s.texel.x;
+        ASSERT_LT(s.texel.x, w);
+        ASSERT_LT(s.texel.y, h);
+        ASSERT_GT(flux[size_t(s.layer)][t], 0.0) << "a dark texel was chosen";
+        estimate += flux[size_t(s.layer)][t] * s.fluxScale * f[size_t(s.layer)][t];
+      }
+      const double delta = estimate - mean;
+      mean += delta / (seed + 1);
+      m2 += delta * (estimate - mean);
+    }
+    const double stderrMean = std::sqrt(m2 / (seeds - 1) / seeds);
+    EXPECT_NEAR(mean, exact, 4.0 * stderrMean) << (uniform ? "uniform" : "importance") << ", std error " << stderrMean;
+    EXPECT_LT(stderrMean, 0.01 * exact);
+  }
+}
+
+TEST(ManyLightSampling, ImportanceSamplingIsExactForConstantIntegrands) {
+  // With weights ∝ flux, Σ_i Φ_i equals the total flux for every seed (zero variance): the property that makes
+  // the integrating sphere's first bounce exact.
+  std::vector<double> weights = {0, 1, 2, 3, 0, 5, 8, 13, 21};
+  const std::vector<WeightPyramid> layers = {WeightPyramid::build(weights, 3, 3)};
+  for (int seed = 0; seed < 50; ++seed) {
+    const BounceRandom r = bounceRandom(uint32_t(seed), 2);
+    double sum = 0.0;
+    for (int i = 0; i < 7; ++i) {
+      const SampledTexel s = sampleTexel(layers, shiftedHammersley(uint32_t(i), 7, r.shift), 7);
+      sum += weights[size_t(s.texel.y) * 3 + s.texel.x] * s.fluxScale;
+    }
+    EXPECT_NEAR(sum, 53.0, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace ml::manylight
