@@ -28,10 +28,10 @@ constexpr double kOrbitRadiansPerPixel = 0.005;
 constexpr double kFlySpeedPerSceneRadius = 0.5;  // scene radii per second
 constexpr double kExposureStep = 0.5;            // EV per key press
 constexpr float kDollyPerScrollStep = 0.9f;
-constexpr int kVplCountFactor = 2;      // ] and [ multiply / divide vpl_sample.count by this
-constexpr double kBoundFactor = 2.0;    // . and , multiply / divide vpl_gather.bound by this
-constexpr double kBoundFromInfinity = 64.0;  // 1/m²: where , goes from "inf" (bounding radius 1/8 m)
-constexpr double kBoundToInfinity = 1e6;     // 1/m²: . past this goes to "inf" (radius 1 mm: no clamping left)
+constexpr int kVplCountFactor = 2;             // ] and [ multiply / divide vpl_sample.count by this
+constexpr double kBoundFactor = 2.0;           // . and , multiply / divide vpl_gather.bound by this
+constexpr double kBoundFromInfinity = 64.0;    // 1/m²: where , goes from "inf" (bounding radius 1/8 m)
+constexpr double kBoundToInfinity = 1e6;       // 1/m²: . past this goes to "inf" (radius 1 mm: no clamping left)
 constexpr double kBoundFromZero = 1.0 / 64.0;  // 1/m²: where . goes from 0 (radius 8 m)
 
 const char* kHotkeys = R"(viewer hotkeys:
@@ -63,7 +63,8 @@ int keyOfCharacter(char ch) {
   for (const int key : {GLFW_KEY_LEFT_BRACKET, GLFW_KEY_RIGHT_BRACKET, GLFW_KEY_COMMA, GLFW_KEY_PERIOD,
                         GLFW_KEY_MINUS, GLFW_KEY_EQUAL})
     if (key == up) return key;
-  throw InputError("command line", "", std::string("--keys: no hotkey for \"") + ch + "\" (letters, digits, [ ] , . - =)");
+  throw InputError("command line", "",
+                   std::string("--keys: no hotkey for \"") + ch + "\" (letters, digits, [ ] , . - =)");
 }
 
 std::string boundText(float b) {

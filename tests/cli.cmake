@@ -19,3 +19,11 @@ add_test(NAME refcheck.direct
                  ${ML_VENV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck/test_direct_consistency.py
                  $<TARGET_FILE:manylights> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/refcheck-out/direct)
 set_tests_properties(refcheck.direct PROPERTIES LABELS reference TIMEOUT 300)
+
+# The indirect-light benchmark (scripts/bench_indirect.py) in its --quick mode: tiny images, few VPLs, one timed
+# frame; checks that the benchmark runs end to end (its numbers mean little). Needs the same venv as refcheck.direct.
+add_test(NAME cli.BenchIndirectQuick
+         COMMAND sh -c "if [ ! -x \"$0\" ]; then echo \"cli.BenchIndirectQuick: no Python venv ($0); run scripts/test.sh or MANYLIGHTS_PYTHON=ON scripts/setup.sh with BUILD_DIR=${CMAKE_BINARY_DIR}\" >&2; exit 1; fi; exec \"$0\" \"$@\""
+                 ${ML_VENV_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/bench_indirect.py --quick --size 24x24
+                 --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/indirect-quick)
+set_tests_properties(cli.BenchIndirectQuick PROPERTIES LABELS cli TIMEOUT 120)

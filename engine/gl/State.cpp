@@ -115,3 +115,9 @@ void blitToDefaultFramebuffer(const Framebuffer& source, int srcWidth, int srcHe
 }
 
 }  // namespace ml::gl
+
+#include "gl/DriverQuirks.h"
+
+namespace ml::gl {
+void syncRenderingBeforeCompute() { glMemoryBarrier(GL_ALL_BARRIER_BITS); }
+}  // namespace ml::gl

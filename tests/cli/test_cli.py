@@ -114,7 +114,8 @@ class Render(unittest.TestCase):
                 s = json.load(f)
             self.assertEqual(s["resolution"], [64, 64])
             self.assertEqual([p["name"] for p in s["passes"]],
-                             ["gbuffer", "light_shadow", "direct", "composite", "tonemap"])
+                             ["gbuffer", "light_shadow", "direct", "rsm", "vpl_sample", "shadow_exact", "vpl_gather",
+                              "composite", "tonemap", "vpl_overlay"])
             self.assertTrue(all(p["gpu_ms"] >= 0 for p in s["passes"]))
             self.assertIn("renderer", s["gl"])
             self.assertEqual(s["settings"]["render.size"], [64, 64])
@@ -129,7 +130,7 @@ class Render(unittest.TestCase):
         r = run("settings")
         self.assertEqual(r.returncode, 0)
         for key in ("render.size", "light_shadow.resolution", "direct.shadow_bias", "direct.pcf_radius",
-                    "tonemap.view", "tonemap.exposure"):
+                    "tonemap.view", "tonemap.exposure", "vpl_overlay.show", "vpl_overlay.point_size"):
             self.assertIn(key, r.stdout)
 
 
@@ -205,6 +206,47 @@ class Viewer(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         self.assertIn("viewer: 5 frame(s)", r.stderr)
         self.assertIn("F12", r.stdout)
+
+    def test_hotkeys_under_xvfb(self):
+        """--keys presses hotkeys one per frame: buffers, VPL count, bound (through inf), indirect off and on
+        (the pass list is rebuilt twice) and the VPL points; each prints its line and the viewer keeps going."""
+        if shutil.which("xvfb-run") is None:
+            self.fail("xvfb-run is missing (scripts/deps-debian.txt installs xvfb)")
+        scene = os.path.join(SRC, "scenes", "cornell_spot.json")
+        keys = "89M][.,PIIP1"
+        r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 640x480x24", EXE, "view", scene, "--frames",
+                            str(len(keys) + 1), "--size", "64x64", "--set", "vpl_sample.count=256",
+                            "--set", "vpl_gather.bound=524288", "--keys", keys],
+                           capture_output=True, text=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        lines = r.stderr.splitlines()
+        expected = ["showing indirect", "showing residual", "showing rsm", "vpl_sample.count = 512",
+                    "vpl_sample.count = 256", "vpl_gather.bound = inf", "vpl_gather.bound = 64",
+                    "vpl_overlay.show = true", "vpl_gather.enabled = false", "vpl_gather.enabled = true",
+                    "vpl_overlay.show = false", "showing combined", f"viewer: {len(keys) + 1} frame(s)"]
+        found = iter(lines)  # in this order, one line each (other lines, e.g. driver notes, may come between)
+        for text in expected:
+            self.assertTrue(any(text in line for line in found), f"no line \"{text}\" in order in:\n{r.stderr}")
+        self.assertNotIn("error", r.stderr)
+        bad = subprocess.run([EXE, "view", scene, "--keys", "~"], capture_output=True, text=True, timeout=60)
+        self.assertEqual(bad.returncode, 2, bad.stderr)
+        self.assertIn("--keys", bad.stderr)
+
+    def test_vpl_overlay_draws_on_the_display_image_only(self):
+        scene = os.path.join(SRC, "scenes", "cornell_spot.json")
+        with tempfile.TemporaryDirectory() as tmp:
+            outs = {}
+            for show in ("false", "true"):
+                png, exr = os.path.join(tmp, show + ".png"), os.path.join(tmp, show + ".exr")
+                r = run("render", scene, "-o", png, "-o", exr, "--size", "64x64", "--set", "vpl_sample.count=64",
+                        "--set", "vpl_overlay.show=" + show, "--set", "vpl_overlay.point_size=3")
+                self.assertEqual(r.returncode, 0, r.stderr)
+                with open(png, "rb") as f:
+                    outs[show] = f.read()
+            self.assertNotEqual(outs["false"], outs["true"], "vpl_overlay.show=true drew nothing on the PNG")
+            c = run("compare", os.path.join(tmp, "true.exr"), os.path.join(tmp, "false.exr"), "--layer", "combined")
+            self.assertEqual(c.returncode, 0, c.stderr)
+            self.assertEqual(json.loads(c.stdout)["rmse"], 0.0, "the overlay must not touch the radiance layers")
 
 
 if __name__ == "__main__":

@@ -13,21 +13,24 @@ class TonemapPassGpu : public GpuTest {};
 
 const glm::ivec2 kSize{61, 53};
 
-TEST_F(CompositePassGpu, CombinedIsEmissionPlusDirect) {
+TEST_F(CompositePassGpu, CombinedIsEmissionPlusDirectPlusIndirect) {
   const Scene scene = loadSceneFile(testScene("emissive_spot.json"));
-  Renderer renderer(scene, makeSettings(scene, kSize));
-  const LayeredImage img = renderLayers(renderer, scene.camera, {"combined", "emission", "direct", "albedo"});
+  Renderer renderer(scene, makeSettings(scene, kSize, {"vpl_sample.count=64"}));
+  const LayeredImage img =
+      renderLayers(renderer, scene.camera, {"combined", "emission", "direct", "indirect", "albedo"});
   const ImageLayer& combined = layer(img, "combined");
   const ImageLayer& emission = layer(img, "emission");
   const ImageLayer& direct = layer(img, "direct");
+  const ImageLayer& indirect = layer(img, "indirect");
   const ImageLayer& albedo = layer(img, "albedo");
   int emissive = 0, lit = 0, both = 0;
   double maxErr = 0.0;
   for (int y = 0; y < kSize.y; ++y) {
     for (int x = 0; x < kSize.x; ++x) {
       const glm::vec3 e = rgb(emission, x, y), d = rgb(direct, x, y), c = rgb(combined, x, y);
+      const glm::vec3 ind = rgb(indirect, x, y);
       for (int k = 0; k < 3; ++k) {
-        const float expected = e[k] + d[k];
+        const float expected = e[k] + d[k] + ind[k];
         const double err = std::abs(double(c[k]) - expected);
         maxErr = std::max(maxErr, err);
         EXPECT_LE(err, 1e-6 * std::abs(expected) + 1e-9) << x << "," << y << " channel " << k;
@@ -41,7 +44,7 @@ TEST_F(CompositePassGpu, CombinedIsEmissionPlusDirect) {
   EXPECT_GT(emissive, 100);
   EXPECT_GT(lit, 300);
   EXPECT_GT(both, 20) << "some pixels should be both emissive and lit";
-  std::printf("[ measure  ] composite: max |combined - (emission + direct)| = %.3g\n", maxErr);
+  std::printf("[ measure  ] composite: max |combined - (emission + direct + indirect)| = %.3g\n", maxErr);
 }
 
 TEST_F(TonemapPassGpu, DisplayMatchesCpuDisplayTransform) {

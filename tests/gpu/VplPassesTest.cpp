@@ -81,7 +81,7 @@ TEST_F(VplPassesGpu, SamplerMatchesItsCpuTwin) {
     const int count = 500;
     Renderer renderer(scene, makeSettings(scene, {32, 32},
                                           {"rsm.resolution=48", "vpl_sample.count=" + std::to_string(count),
-                                           "vpl_sample.strategy=" + strategy, "vpl_sample.seed=7",
+                                           "vpl_sample.strategy=" + strategy, "vpl_sample.seed=7", "vpl_sample.bounces=1",
                                            "vpl_gather.visibility=none"}));
     renderer.render(scene.camera, 0, 0.0);
     const int res = 48;
@@ -139,7 +139,7 @@ TEST_F(VplPassesGpu, ShadowAtlasHoldsRayCastDistances) {
   const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
   const int count = 64, res = 16;
   Renderer renderer(scene, makeSettings(scene, {32, 32},
-                                        {"vpl_sample.count=" + std::to_string(count),
+                                        {"vpl_sample.count=" + std::to_string(count), "vpl_sample.bounces=1",
                                          "shadow_exact.resolution=" + std::to_string(res)}));
   renderer.render(scene.camera, 0, 0.0);
   const std::vector<gpu::VplGpu> vpls = readVpls(renderer, count);
@@ -217,7 +217,7 @@ TEST_F(VplPassesGpu, OneVplOverAFloorMatchesTheClosedForm) {
   const Scene scene = loadSceneText(oneVplSceneJson());
   const glm::ivec2 size(64, 64);
   for (const std::string bound : {"inf", "0.5", "2"}) {
-    Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=1", "vpl_gather.bound=" + bound,
+    Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=1", "vpl_sample.bounces=1", "vpl_gather.bound=" + bound,
                                                         "vpl_gather.visibility=exact"}));
     const LayeredImage img = renderLayers(renderer, scene.camera, {"indirect", "residual", "direct"});
     const gpu::VplGpu vpl = readVpls(renderer, 1)[0];

@@ -8,18 +8,19 @@ namespace ml {
 
 namespace {
 // A point counts as hidden when its view depth exceeds the visible surface's at its pixel by more than this
-// fraction: VPLs lie on surfaces, and the surface depth at the pixel centre differs from the VPL's own by up to
-// half a pixel's slope (grazing floors), so an absolute or zero tolerance would dim visible VPLs.
+// fraction: VPLs lie on surfaces, and the surface depth at the pixel centre differs from the VPL's own by up
+// to half a pixel's slope (grazing floors), so an absolute or zero tolerance would dim visible VPLs.
 constexpr float kOccludedDepthTolerance = 0.03f;
-// Brightness of hidden points relative to visible ones: still there (the sampling pattern stays readable behind
-// boxes) but clearly behind.
+// Brightness of hidden points relative to visible ones: still there (the sampling pattern stays readable
+// behind boxes) but clearly behind.
 constexpr float kOccludedBrightness = 0.3f;
 }  // namespace
 
 void VplOverlayPass::registerSettings(PropertyRegistry& r) {
-  r.addBool("vpl_overlay.show", false,
-            "draw the VPLs as points over the display image, coloured by bounce (1 yellow, 2 cyan, 3 magenta, "
-            "4 white), dimmed where hidden");
+  r.addBool(
+      "vpl_overlay.show", false,
+      "draw the VPLs as points over the display image, coloured by bounce (1 yellow, 2 cyan, 3 magenta, "
+      "4 white), dimmed where hidden");
   r.addFloat("vpl_overlay.point_size", 4.0, 1.0, 64.0, "pixels", "diameter of the VPL points");
 }
 
@@ -32,7 +33,8 @@ void VplOverlayPass::setup(const FrameContext& c) {
   if (!c.settings.getBool("vpl_overlay.show")) return;
   const gl::Texture& display = c.resources.get("tonemap.display");
   const glm::ivec2 size{display.width(), display.height()};
-  // GL may hand a reallocated texture the old name, so the size (what makes tonemap reallocate) is compared too.
+  // GL may hand a reallocated texture the old name, so the size (what makes tonemap reallocate) is compared
+  // too.
   if (&display != mTarget || display.id() != mTargetId || size != mTargetSize) {
     mTarget = &display;
     mTargetId = display.id();

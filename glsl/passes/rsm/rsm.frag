@@ -36,7 +36,10 @@ void main() {
   SpotLightGpu light = uSpotLights[uLight];
   vec3 toPoint = vPosition - light.positionCosCutoff.xyz;
   float d = length(toPoint);
-  vec3 n = normalize(vNormal);
+  // Degenerate (zero) vertex normals fall back to the triangle's plane, then to facing the light.
+  vec3 n = vNormal;
+  if (!(dot(n, n) > 1e-20)) n = cross(dFdx(vPosition), dFdy(vPosition));
+  n = dot(n, n) > 1e-30 ? normalize(n) : -toPoint / max(d, 1e-30);
   if (dot(n, toPoint) > 0.0) n = -n;  // two-sided: the side the light sees
   vec3 albedo = uAlbedo;
   if (uHasAlbedoTexture != 0) albedo *= texture(uAlbedoTexture, vUv).rgb;

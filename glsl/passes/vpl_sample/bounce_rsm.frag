@@ -53,7 +53,9 @@ void main() {
   if (!(dist > ML_BOUNCE_MIN_DISTANCE) || local.z <= 0.0) discard;
   vec3 p = origin + dist * dir;
 
-  vec3 sn = normalize(vNormal);
+  // Degenerate (zero) vertex normals fall back to the triangle's plane, then to facing the source.
+  vec3 sn = dot(vNormal, vNormal) > 1e-20 ? vNormal : planeNormal;
+  sn = dot(sn, sn) > 1e-30 ? normalize(sn) : -dir;
   if (dot(sn, origin - p) < 0.0) sn = -sn;
   vec3 albedo = uAlbedo;
   if (uHasAlbedoTexture != 0) albedo *= texture(uAlbedoTexture, vUv).rgb;
