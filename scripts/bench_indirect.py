@@ -60,7 +60,7 @@ ROOT = Path(__file__).resolve().parent.parent
 CORNELL = ROOT / "scenes" / "cornell_spot.json"
 SPHERE = ROOT / "scenes" / "integrating_sphere.json"
 PASSES = ("gbuffer", "light_shadow", "direct", "rsm", "vpl_sample", "shadow_exact", "vpl_gather", "composite",
-          "tonemap")
+          "tonemap", "vpl_overlay")
 
 # The two configurations. Each is a complete description of what is rendered (the capture scripts follow from it).
 FULL = {
@@ -205,6 +205,12 @@ def sphere_parameters(scene: dict, path: Path) -> dict:
 def analytic_irradiance(p: dict, k: int) -> float:
     rho, R, phi = p["rho"], p["R"], p["Phi"]
     return rho * phi / (4 * math.pi * R * R) * (1 - rho ** k) / (1 - rho)
+
+
+def pass_names(rows) -> list:
+    """The passes timed in rows, in frame order (PASSES) and then any others in the order they appear."""
+    seen = [p for r in rows for p in r["passes"]]
+    return [p for p in PASSES if p in seen] + [p for p in dict.fromkeys(seen) if p not in PASSES]
 
 
 def fmt(v, digits=3, kind="f"):
@@ -380,7 +386,7 @@ def tables(cfg, size, counts, inter, clamp_rows, bounce_rows, c_bounce_rows, sph
         md.append(report.markdown_table(header, body))
         md.append("")
 
-    passes = [p for p in PASSES if any(p in r["passes"] for r in counts + inter)]
+    passes = pass_names(counts + inter)
     ic = cfg["interleave_count"]
     table(f"a. VPL count: cornell_spot {size[0]}×{size[1]}, exact visibility, {cfg['bounces']} bounces, "
           f"b = {cfg['timing_bound']}",
@@ -502,7 +508,7 @@ def build(args, argv, cfg, size, cornell, sphere, tmp: Path):
     wall = time.monotonic() - t0
     gl = sums["bench_timing"].get("gl", {})
 
-    passes = [p for p in PASSES if any(p in r["passes"] for r in counts + inter)]
+    passes = pass_names(counts + inter)
     write_csv(tmp / "vpl_count.csv",
               ["vpl_count", "interleave", "gpu_total_ms", "ratio_to_first"] + [f"gpu_ms.{p}" for p in passes]
               + ["relmse_vs_max_count", "flip_ldr", "flip_hdr", "energy_ratio"],

@@ -272,7 +272,7 @@ def sweep_order(v):
 
 
 def plot_sweeps(rows, out_dir: Path):
-    """One figure per swept setting: GPU frame time (x) against relMSE and mean LDR-FLIP (y), for both comparisons;
+    """One figure per swept setting: GPU frame time (x) against relMSE and mean LDR-FLIP (y), one row per comparison;
     one colour per technique, one line per value of the other swept settings (and scene), points labelled with
     the swept value. Returns [(key, file name)]."""
     import matplotlib

@@ -79,6 +79,23 @@ Texture::Texture(Format format, int width, int height, int layers, Filter filter
   label(GL_TEXTURE, mId, text);
 }
 
+Texture Texture::createMipmapped2D(Format format, int width, int height, int levels, const std::string& text) {
+  if (width <= 0 || height <= 0 || levels <= 0) throw RuntimeError("texture " + text + " with empty size");
+  Texture t;
+  t.mFormat = format;
+  t.mWidth = width;
+  t.mHeight = height;
+  t.mTarget = GL_TEXTURE_2D;
+  glCreateTextures(GL_TEXTURE_2D, 1, &t.mId);
+  glTextureStorage2D(t.mId, levels, info(format).internal, width, height);
+  glTextureParameteri(t.mId, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
+  glTextureParameteri(t.mId, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTextureParameteri(t.mId, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(t.mId, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  label(GL_TEXTURE, t.mId, text);
+  return t;
+}
+
 Texture Texture::create1D(Format format, int width, Filter filter, const std::string& text) {
   Texture t;
   t.mFormat = format;
@@ -161,6 +178,11 @@ void Texture::uploadBytes(const uint8_t* data, int layer) {
 
 void Texture::generateMipmaps() { glGenerateTextureMipmap(mId); }
 
+void Texture::setLevelRange(int base, int max) {
+  glTextureParameteri(mId, GL_TEXTURE_BASE_LEVEL, base);
+  glTextureParameteri(mId, GL_TEXTURE_MAX_LEVEL, max);
+}
+
 std::vector<float> Texture::readFloats(int layer) const {
   const FormatInfo fi = info(mFormat);
   std::vector<float> out(size_t(mWidth) * mHeight * fi.channels);
@@ -209,6 +231,9 @@ void Framebuffer::attach(const Texture& texture, int index, int layer) {
   const GLenum point = GL_COLOR_ATTACHMENT0 + GLenum(index);
   if (layer >= 0) glNamedFramebufferTextureLayer(mId, point, texture.id(), 0, layer);
   else glNamedFramebufferTexture(mId, point, texture.id(), 0);
+}
+void Framebuffer::attachLevel(const Texture& texture, int index, int level) {
+  glNamedFramebufferTexture(mId, GL_COLOR_ATTACHMENT0 + GLenum(index), texture.id(), level);
 }
 void Framebuffer::attachDepth(const Texture& texture, int layer) {
   if (layer >= 0) glNamedFramebufferTextureLayer(mId, GL_DEPTH_ATTACHMENT, texture.id(), 0, layer);

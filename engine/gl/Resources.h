@@ -44,6 +44,9 @@ class Texture {
   Texture(Format format, int width, int height, int layers, Filter filter, const std::string& label);
   static Texture create1D(Format format, int width, Filter filter, const std::string& label);
   static Texture create3D(Format format, int width, int height, int depth, Filter filter, const std::string& label);
+  // A 2D texture with `levels` mip levels (level l is max(1, size >> l)), for pyramids built by passes and read
+  // with texelFetch(..., lod). Nearest filtering within and between levels.
+  static Texture createMipmapped2D(Format format, int width, int height, int levels, const std::string& label);
   ~Texture();
   Texture(Texture&& o) noexcept;
   Texture& operator=(Texture&& o) noexcept;
@@ -54,6 +57,9 @@ class Texture {
   void uploadFloats(const float* data, int layer = 0);
   void uploadBytes(const uint8_t* data, int layer = 0);
   void generateMipmaps();
+  // Restricts sampling to mip levels [base, max] (GL_TEXTURE_BASE_LEVEL / MAX_LEVEL): a pass that renders into
+  // one level while reading the level below keeps them apart, as GL's feedback-loop rules ask.
+  void setLevelRange(int base, int max);
   // Reads back as floats (channelCount(format) per texel), GL row order (row 0 = bottom).
   std::vector<float> readFloats(int layer = 0) const;
   void clear(float r, float g = 0, float b = 0, float a = 0);
@@ -88,6 +94,8 @@ class Framebuffer {
   // Attaches colour attachment `index` (or the depth attachment for a depth format); layer >= 0 picks a layer of
   // an array texture.
   void attach(const Texture& texture, int index, int layer = -1);
+  // Attaches mip level `level` of a 2D texture as colour attachment `index`.
+  void attachLevel(const Texture& texture, int index, int level);
   void attachDepth(const Texture& texture, int layer = -1);
   // Sets the draw buffers to colour attachments 0..count-1 and checks completeness (RuntimeError if not).
   void finish(int colourCount, const std::string& where);

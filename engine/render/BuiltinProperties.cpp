@@ -3,9 +3,11 @@
 #include "passes/composite/CompositePass.h"
 #include "passes/direct/DirectPass.h"
 #include "passes/gbuffer/GBufferPass.h"
+#include "passes/ism/IsmPass.h"
 #include "passes/light_shadow/LightShadowPass.h"
 #include "passes/rsm/RsmPass.h"
 #include "passes/shadow_exact/ShadowExactPass.h"
+#include "passes/ssbc/SsbcPass.h"
 #include "passes/tonemap/TonemapPass.h"
 #include "passes/vpl_gather/VplGatherPass.h"
 #include "passes/vpl_overlay/VplOverlayPass.h"
@@ -25,7 +27,9 @@ PropertyRegistry makeRegistry() {
   RsmPass::registerSettings(r);
   VplSamplePass::registerSettings(r);
   ShadowExactPass::registerSettings(r);
+  IsmPass::registerSettings(r);
   VplGatherPass::registerSettings(r);
+  SsbcPass::registerSettings(r);
   CompositePass::registerSettings(r);
   TonemapPass::registerSettings(r);
   VplOverlayPass::registerSettings(r);

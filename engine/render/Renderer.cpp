@@ -13,9 +13,11 @@
 #include "passes/composite/CompositePass.h"
 #include "passes/direct/DirectPass.h"
 #include "passes/gbuffer/GBufferPass.h"
+#include "passes/ism/IsmPass.h"
 #include "passes/light_shadow/LightShadowPass.h"
 #include "passes/rsm/RsmPass.h"
 #include "passes/shadow_exact/ShadowExactPass.h"
+#include "passes/ssbc/SsbcPass.h"
 #include "passes/tonemap/TonemapPass.h"
 #include "passes/vpl_gather/VplGatherPass.h"
 #include "passes/vpl_overlay/VplOverlayPass.h"
@@ -40,6 +42,10 @@ const std::vector<LayerSource>& layerSources() {
       {"direct", "direct.radiance", {"R", "G", "B", "A"}},
       {"indirect", "vpl_gather.indirect", {"R", "G", "B", "A"}},
       {"residual", "vpl_gather.residual", {"R", "G", "B", "A"}},
+      {"compensation", "ssbc.compensation", {"R", "G", "B", "A"}},
+      {"compensation_1", "ssbc.iteration_1", {"R", "G", "B", "A"}},
+      {"compensation_2", "ssbc.iteration_2", {"R", "G", "B", "A"}},
+      {"ssbc_samples", "ssbc.samples", {"R", "G", "B", "A"}},
       {"emission", "gbuffer.emission", {"R", "G", "B", "A"}},
       {"albedo", "gbuffer.albedo", {"R", "G", "B", "A"}},
       {"normal", "gbuffer.normal", {"X", "Y", "Z"}},
@@ -92,7 +98,8 @@ Renderer::~Renderer() = default;
 std::string Renderer::passListKey() const {
   const bool lights = !mScene.lights.empty();
   const bool indirect = lights && mSettings.getBool("vpl_gather.enabled");
-  return std::string(lights ? "L" : "-") + (indirect ? "I" + mSettings.getEnum("vpl_gather.visibility") : "-");
+  return std::string(lights ? "L" : "-") + (indirect ? "I" + mSettings.getEnum("vpl_gather.visibility") : "-") +
+         (indirect && SsbcPass::needed(mSettings) ? "S" : "-");
 }
 
 void Renderer::buildPasses() {
@@ -111,7 +118,9 @@ void Renderer::buildPasses() {
     mPasses.push_back(std::make_unique<RsmPass>());
     mPasses.push_back(std::make_unique<VplSamplePass>());
     if (mSettings.getEnum("vpl_gather.visibility") == "exact") mPasses.push_back(std::make_unique<ShadowExactPass>());
+    if (mSettings.getEnum("vpl_gather.visibility") == "ism") mPasses.push_back(std::make_unique<IsmPass>());
     mPasses.push_back(std::make_unique<VplGatherPass>());
+    if (SsbcPass::needed(mSettings)) mPasses.push_back(std::make_unique<SsbcPass>());
   }
   mPasses.push_back(std::make_unique<CompositePass>());
   mPasses.push_back(std::make_unique<TonemapPass>());

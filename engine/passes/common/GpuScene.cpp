@@ -1,5 +1,8 @@
 #include "passes/common/GpuScene.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "gl/State.h"
 #include "shared/Bindings.h"
 
@@ -12,6 +15,40 @@ struct Vertex {
   float uv[2];
 };
 static_assert(sizeof(Vertex) == 32, "interleaved vertex layout");
+
+Vertex vertexOf(const Mesh& mesh, uint32_t i) {
+  const glm::vec3& p = mesh.positions[i];
+  const glm::vec3& n = mesh.normals[i];
+  const glm::vec2 uv = i < mesh.uvs.size() ? mesh.uvs[i] : glm::vec2(0.0f);
+  return {{p.x, p.y, p.z}, {n.x, n.y, n.z}, {uv.x, uv.y}};
+}
+
+Vertex lerp3(const Vertex& a, const Vertex& b, const Vertex& c, float u, float v) {
+  const float w = 1.0f - u - v;
+  Vertex r{};
+  for (int k = 0; k < 3; ++k) {
+    r.position[k] = w * a.position[k] + u * b.position[k] + v * c.position[k];
+    r.normal[k] = w * a.normal[k] + u * b.normal[k] + v * c.normal[k];
+  }
+  for (int k = 0; k < 2; ++k) r.uv[k] = w * a.uv[k] + u * b.uv[k] + v * c.uv[k];
+  return r;
+}
+
+// Splits a triangle into n² congruent pieces over a barycentric grid.
+void appendSplit(const Vertex& a, const Vertex& b, const Vertex& c, int n, std::vector<Vertex>& vertices,
+                 std::vector<uint32_t>& indices) {
+  const uint32_t base = uint32_t(vertices.size());
+  auto index = [&](int i, int j) {  // row i (0..n), column j (0..n-i)
+    return base + uint32_t(i * (n + 1) - i * (i - 1) / 2 + j);
+  };
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n - i; ++j) vertices.push_back(lerp3(a, b, c, float(j) / n, float(i) / n));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n - i; ++j) {
+      indices.insert(indices.end(), {index(i, j), index(i, j + 1), index(i + 1, j)});
+      if (j + 1 < n - i) indices.insert(indices.end(), {index(i, j + 1), index(i + 1, j + 1), index(i + 1, j)});
+    }
+}
 }  // namespace
 
 GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(scene.bounds()) {
@@ -33,6 +70,36 @@ GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(sc
     if (d.indexCount > 0) mDraws.push_back(d);
   }
   mTriangleCount = indices.size() / 3;
+
+  {
+    const float maxEdge = (mBounds.empty() ? 1.0f : 2.0f * mBounds.radius()) / float(kFineEdgesPerDiameter);
+    std::vector<Vertex> fineVertices;
+    std::vector<uint32_t> fineIndices;
+    for (const Mesh& mesh : scene.meshes) {
+      Draw d;
+      d.firstIndex = int(fineIndices.size());
+      d.material = mesh.material;
+      for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const uint32_t i0 = mesh.indices[t], i1 = mesh.indices[t + 1], i2 = mesh.indices[t + 2];
+        const glm::vec3 &p0 = mesh.positions[i0], &p1 = mesh.positions[i1], &p2 = mesh.positions[i2];
+        const float edge = std::max({glm::length(p1 - p0), glm::length(p2 - p1), glm::length(p0 - p2)});
+        const int n = std::clamp(int(std::ceil(edge / maxEdge)), 1, kFineMaxSplit);
+        appendSplit(vertexOf(mesh, i0), vertexOf(mesh, i1), vertexOf(mesh, i2), n, fineVertices, fineIndices);
+      }
+      d.indexCount = int(fineIndices.size()) - d.firstIndex;
+      if (d.indexCount > 0) mFineDraws.push_back(d);
+    }
+    mFineTriangleCount = fineIndices.size() / 3;
+    mFineVertices = gl::Buffer(std::max<size_t>(1, fineVertices.size()) * sizeof(Vertex), fineVertices.data(),
+                               "scene vertices (fine)");
+    mFineIndices = gl::Buffer(std::max<size_t>(1, fineIndices.size()) * sizeof(uint32_t), fineIndices.data(),
+                              "scene indices (fine)");
+    mFineVao = gl::VertexArray("scene (fine)");
+    mFineVao.attribute(kPositionLocation, mFineVertices, 3, sizeof(Vertex), offsetof(Vertex, position));
+    mFineVao.attribute(kNormalLocation, mFineVertices, 3, sizeof(Vertex), offsetof(Vertex, normal));
+    mFineVao.attribute(kUvLocation, mFineVertices, 2, sizeof(Vertex), offsetof(Vertex, uv));
+    mFineVao.indices(mFineIndices);
+  }
   mVertices = gl::Buffer(vertices.size() * sizeof(Vertex), vertices.data(), "scene vertices");
   mIndices = gl::Buffer(indices.size() * sizeof(uint32_t), indices.data(), "scene indices");
   mVao = gl::VertexArray("scene");
@@ -60,6 +127,18 @@ void GpuScene::drawWithMaterials(gl::Program& program) const {
     program.set("uHasAlbedoTexture", tex ? 1 : 0);
     if (tex) tex->bind(ML_UNIT_ALBEDO_TEXTURE);
     gl::drawTriangles(mVao, draw.indexCount, size_t(draw.firstIndex));
+  }
+}
+
+void GpuScene::drawFineWithMaterials(gl::Program& program) const {
+  for (const Draw& draw : mFineDraws) {
+    const Material& m = mMaterials[size_t(draw.material)];
+    program.set("uAlbedo", m.albedo);
+    program.set("uEmission", m.emission);
+    const gl::Texture* tex = albedoTexture(draw.material);
+    program.set("uHasAlbedoTexture", tex ? 1 : 0);
+    if (tex) tex->bind(ML_UNIT_ALBEDO_TEXTURE);
+    gl::drawTriangles(mFineVao, draw.indexCount, size_t(draw.firstIndex));
   }
 }
 

@@ -33,6 +33,13 @@ class GpuScene {
   void drawWithMaterials(gl::Program& program) const;
   // Draws every mesh `instances` times (no material uniforms).
   void drawInstanced(int instances) const;
+  // As drawWithMaterials, but from a copy of the meshes whose triangles are split until no edge is longer than
+  // 1/kFineEdgesPerDiameter of the scene: for non-linear projections (paraboloid maps), where a long edge's
+  // straight image on the map departs from its true, curved one.
+  void drawFineWithMaterials(gl::Program& program) const;
+  size_t fineTriangleCount() const { return mFineTriangleCount; }
+  static constexpr int kFineEdgesPerDiameter = 48;
+  static constexpr int kFineMaxSplit = 32;  // at most 32² pieces per triangle
 
   // Vertex attribute locations, matched by the geometry shaders.
   static constexpr unsigned kPositionLocation = 0;
@@ -46,6 +53,10 @@ class GpuScene {
   std::vector<Material> mMaterials;
   Aabb mBounds;
   size_t mTriangleCount = 0;
+  gl::Buffer mFineVertices, mFineIndices;
+  gl::VertexArray mFineVao;
+  std::vector<Draw> mFineDraws;
+  size_t mFineTriangleCount = 0;
   std::vector<gl::Texture> mTextures;
 };
 

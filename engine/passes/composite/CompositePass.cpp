@@ -14,7 +14,8 @@ constexpr unsigned kFirstInputUnit = ML_UNIT_COMPOSITE_FIRST;
 void CompositePass::registerSettings(PropertyRegistry&) {}
 
 const std::vector<std::string>& CompositePass::radianceInputs() {
-  static const std::vector<std::string> inputs = {"gbuffer.emission", "direct.radiance", "vpl_gather.indirect"};
+  static const std::vector<std::string> inputs = {"gbuffer.emission", "direct.radiance", "vpl_gather.indirect",
+                                                      "ssbc.compensation"};
   return inputs;
 }
 

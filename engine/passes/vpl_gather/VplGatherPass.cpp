@@ -6,6 +6,7 @@
 #include "passes/common/GpuScene.h"
 #include "passes/shadow_exact/ShadowExactPass.h"
 #include "shared/Bindings.h"
+#include "shared/Ism.h"
 #include "shared/Vpl.h"
 
 namespace ml {
@@ -14,8 +15,8 @@ void VplGatherPass::registerSettings(PropertyRegistry& r) {
   r.addBool("vpl_gather.enabled", true, "indirect light from VPLs (off: no rsm, vpl_sample, shadow or gather pass)");
   r.addFloat("vpl_gather.bound", 4.0, 0.0, std::numeric_limits<double>::infinity(), "1/m²",
              "b: the geometry term is clamped to min(G, b) (\"inf\": no clamping); the bounding radius is 1/√b");
-  r.addEnum("vpl_gather.visibility", "exact", {"exact", "none"},
-            "VPL visibility: exact hemicube shadow maps (shadow_exact), or none (V = 1)");
+  r.addEnum("vpl_gather.visibility", "exact", {"exact", "ism", "none"},
+            "VPL visibility: exact hemicube shadow maps (shadow_exact), imperfect shadow maps (ism), or none (V = 1)");
   r.addInt("vpl_gather.interleave", 1, 1, 8, "pixels",
            "k: interleaved sampling over k×k pixel blocks (each pixel gathers 1/k² of the VPLs), 1 = off");
   r.addFloat("vpl_gather.blur_depth_tolerance", 0.05, 0.0, 10.0, "",
@@ -46,6 +47,7 @@ std::vector<std::string> VplGatherPass::reads() const {
   std::vector<std::string> r = {"gbuffer.position", "gbuffer.normal", "gbuffer.albedo", "gbuffer.depth",
                                 "vpl_sample.vpls"};
   if (mVisibility == "exact") r.push_back("shadow_exact.atlas");
+  if (mVisibility == "ism") r.push_back("ism.atlas");
   return r;
 }
 
@@ -77,7 +79,19 @@ void VplGatherPass::execute(const FrameContext& c) {
     mGather.set("uShadowBias", c.settings.getFloat("shadow_exact.bias"));
     mGather.set("uNormalOffset", c.settings.getFloat("shadow_exact.normal_offset"));
   }
-  mGather.set("uVisibility", exact ? 1 : 0);
+  const bool ism = mVisibility == "ism";
+  if (ism) {
+    // Paraboloid maps from the ism pass (glsl/common/ism.glsl); bias and offset in texel footprints.
+    const gl::Texture& atlas = c.resources.get("ism.atlas");
+    atlas.bind(ML_UNIT_ISM_ATLAS);
+    const int tile = c.settings.getInt("ism.tile_size");
+    mGather.set("uIsmTile", tile);
+    mGather.set("uIsmColumns", atlas.width() / tile);
+    mGather.set("uIsmFar", c.gpuScene.diameter());
+    mGather.set("uIsmDepthBias", c.settings.getFloat("ism.depth_bias"));
+    mGather.set("uIsmNormalOffset", c.settings.getFloat("ism.normal_offset"));
+  }
+  mGather.set("uVisibility", exact ? 1 : ism ? 2 : 0);
   mGather.set("uCount", c.settings.getInt("vpl_sample.count"));
   mGather.set("uBound", std::isinf(bound) ? -1.0f : bound);
   mGather.set("uInterleave", k);

@@ -7,7 +7,9 @@
 #define ML_TONEMAP_NORMAL 1
 #define ML_TONEMAP_DEPTH 2
 #define ML_TONEMAP_LIGHT_DISTANCE 3
-#define ML_TONEMAP_ARRAY_RADIANCE 4  // layer 0 of an array (the first light's RSM flux), stretched to the view
+#define ML_TONEMAP_ARRAY_RADIANCE 4  // layer 0 of an RSM flux array (rgb flux, a = texel solid angle), stretched to
+                                     // the view and shown per steradian (reflected intensity) so the size of a
+                                     // texel does not set the brightness
 
 layout(location = 0) in vec2 vUv;
 layout(binding = ML_UNIT_SOURCE) uniform sampler2D uSource;
@@ -28,6 +30,7 @@ void main() {
   }
   vec4 v = uMode == ML_TONEMAP_ARRAY_RADIANCE ? texture(uSourceArray, vec3(vUv, 0.0))
                                               : texelFetch(uSource, ivec2(gl_FragCoord.xy), 0);
+  if (uMode == ML_TONEMAP_ARRAY_RADIANCE) v.rgb = v.a > 0.0 ? v.rgb / v.a : vec3(0.0);
   vec3 rgb;
   if (uMode == ML_TONEMAP_NORMAL) {
     rgb = any(notEqual(v.xyz, vec3(0.0))) ? v.xyz * 0.5 + 0.5 : vec3(0.0);

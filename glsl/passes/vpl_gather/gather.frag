@@ -4,6 +4,7 @@
 // G = cos⁺θ_x cos⁺θ_i / ‖x − y_i‖². With interleaved sampling [Seg06] the pixel in block position s of a k×k
 // block sums only VPLs i ≡ s (mod k²) and scales by k²; the resolve pass blurs the blocks back together.
 #include "common/frame.glsl"
+#include "common/ism.glsl"
 #include "common/math.glsl"
 #include "common/vpl_shadow.glsl"
 #include "common/vpls.glsl"
@@ -12,16 +13,22 @@
 layout(binding = ML_UNIT_GBUFFER_POSITION) uniform sampler2D uPosition;
 layout(binding = ML_UNIT_GBUFFER_NORMAL) uniform sampler2D uNormal;
 layout(binding = ML_UNIT_VPL_SHADOW) uniform sampler2D uShadowAtlas;
+layout(binding = ML_UNIT_ISM_ATLAS) uniform sampler2D uIsmAtlas;
 
 uniform int uCount;           // VPLs in the list
 uniform float uBound;         // b (1/m²); negative: no bound (b = ∞)
 uniform int uInterleave;      // k
-uniform int uVisibility;      // 0: none (V = 1), 1: exact (shadow_exact atlas)
+uniform int uVisibility;      // 0: none (V = 1), 1: exact (shadow_exact atlas), 2: ism (ism atlas)
 uniform int uShadowResolution;
 uniform int uAtlasColumns;
 uniform float uShadowFar;     // m: atlas texels hold distance / this
 uniform float uShadowBias;    // m
 uniform float uNormalOffset;  // texel footprints
+uniform int uIsmTile;         // texels a paraboloid tile side
+uniform int uIsmColumns;      // tiles per ism atlas row
+uniform float uIsmFar;        // m: ism texels hold distance / this
+uniform float uIsmDepthBias;  // paraboloid texel footprints
+uniform float uIsmNormalOffset;  // paraboloid texel footprints
 
 layout(location = 0) out vec4 oBounded;   // rgb: E_b (W/m², before ρ/π), already × k²
 layout(location = 1) out vec4 oResidual;  // rgb: E_r
@@ -78,7 +85,10 @@ void main() {
     float cosX = dot(nx, wi), cosY = -dot(vpl.normal.xyz, wi);
     if (cosX <= 0.0 || cosY <= 0.0) continue;
     float g = cosX * cosY / d2;
-    float v = uVisibility == 1 ? exactVisibility(i, vpl, x, nx) : 1.0;
+    float v = uVisibility == 1 ? exactVisibility(i, vpl, x, nx)
+              : uVisibility == 2 ? ismVisibility(uIsmAtlas, i, vpl.positionBounce.xyz, vpl.normal.xyz, x, nx, uIsmTile,
+                                                 uIsmColumns, uIsmFar, uIsmDepthBias, uIsmNormalOffset)
+                                 : 1.0;
     if (v <= 0.0) continue;
     vec3 e = vpl.flux.rgb * (v * ML_INV_PI);
     if (uBound < 0.0) {

@@ -1,0 +1,208 @@
+#include "passes/ism/IsmPass.h"
+
+#include <algorithm>
+
+#include "core/Error.h"
+#include "gl/State.h"
+#include "passes/common/GpuScene.h"
+#include "shared/Bindings.h"
+#include "shared/Ism.h"
+#include "shared/Vpl.h"
+
+namespace ml {
+
+namespace {
+// Points per raster draw: bounds what one draw queues (llvmpipe bins a whole draw before rasterising it).
+constexpr int kPointsPerDraw = 1 << 22;
+int groups(int n, int size) { return (n + size - 1) / size; }
+}  // namespace
+
+void IsmPass::registerSettings(PropertyRegistry& r) {
+  r.addInt("ism.points_per_map", 4096, 1024, 16384, "points", "surface points splatted into each VPL's map");
+  r.addInt("ism.tile_size", 32, 16, 128, "texels", "width and height of each VPL's paraboloid map (a power of two)");
+  r.addEnum("ism.splat", "raster", {"raster", "compute"},
+            "how points reach the atlas: 1-pixel points with the depth test, or a compute shader with atomicMin");
+  r.addBool("ism.pull_push", true, "fill the maps' holes by pull-push (off: the raw splat is looked up)");
+  r.addFloat("ism.depth_bias", 1.0, 0.0, 64.0, "texels",
+             "subtracted from the receiver's distance to the VPL, in paraboloid texel footprints at the receiver "
+             "(4 d / (tile (1 + |uv|²)) m)");
+  r.addFloat("ism.normal_offset", 1.0, 0.0, 64.0, "texels",
+             "receiver moved along its normal by this many paraboloid texel footprints before the lookup");
+  r.addInt("ism.seed", 1, 0, 2147483647, "", "seed of the surface point set");
+}
+
+IsmPass::IsmPass()
+    : mSplatRaster({{gl::Stage::Vertex, "passes/ism/splat.vert"}, {gl::Stage::Fragment, "passes/ism/splat.frag"}}, "",
+                   "ism splat (raster)"),
+      mSplatCompute({{gl::Stage::Compute, "passes/ism/splat.comp"}}, "", "ism splat (compute)"),
+      mResolve({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ism/resolve.frag"}}, "",
+               "ism resolve"),
+      mPull({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ism/pull.frag"}}, "",
+            "ism pull"),
+      mPush({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ism/push.frag"}}, "",
+            "ism push") {}
+
+bool IsmPass::reloadShaders() {
+  bool ok = mSplatRaster.reload();
+  ok = mSplatCompute.reload() && ok;
+  ok = mResolve.reload() && ok;
+  ok = mPull.reload() && ok;
+  return mPush.reload() && ok;
+}
+
+void IsmPass::updatePositions(const TriangleSoup& moved) {
+  const std::vector<glm::vec4> positions = mPointSet.worldPositions(moved);
+  if (positions.empty()) return;
+  mPoints.update(0, positions.size() * sizeof(glm::vec4), positions.data());
+}
+
+void IsmPass::setup(const FrameContext& c) {
+  const int vpls = c.settings.getInt("vpl_sample.count");
+  const int tile = c.settings.getInt("ism.tile_size");
+  const int pointsPerMap = c.settings.getInt("ism.points_per_map");
+  const bool compute = c.settings.getEnum("ism.splat") == "compute";
+  const uint32_t seed = uint32_t(c.settings.getInt("ism.seed"));
+  if (!ism::isPowerOfTwo(tile))
+    throw InputError("", "ism.tile_size", "must be a power of two (16, 32, 64 or 128), got " + std::to_string(tile));
+
+  if (mScene != &c.scene) {
+    mScene = &c.scene;
+    mSoup = TriangleSoup::fromScene(c.scene);
+    mPointsPerMap = 0;  // rebuild the point set
+  }
+  const int slices = std::max(1, std::min(vpls, kMaxIsmPoints / pointsPerMap));
+  if (pointsPerMap != mPointsPerMap || slices != mPointSet.slices() || seed != mSeed) {
+    mPointSet = IsmPointSet::build(mSoup, pointsPerMap, slices, seed);
+    std::vector<glm::vec4> positions = mPointSet.worldPositions(mSoup);
+    if (positions.empty()) positions.assign(size_t(pointsPerMap), glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+    mPoints = gl::Buffer(positions.size() * sizeof(glm::vec4), positions.data(), "ism points");
+    mPointsPerMap = pointsPerMap;
+    mSeed = seed;
+  }
+
+  if (vpls != mVpls || tile != mLayout.tile || compute != mCompute || !mRaw.id()) {
+    const auto layout = ism::atlasLayout(vpls, tile, gl::maxTextureSize());
+    if (!layout)
+      throw InputError("", "ism.tile_size",
+                       std::to_string(vpls) + " VPL maps of " + std::to_string(tile) + "² texels do not fit in a " +
+                           std::to_string(gl::maxTextureSize()) + "² atlas; lower ism.tile_size or vpl_sample.count");
+    mLayout = *layout;
+    mVpls = vpls;
+    mCompute = compute;
+    const int w = mLayout.width(), h = mLayout.height();
+    mRawFramebuffer = gl::Framebuffer("ism raw");
+    if (compute) {
+      mRaw = gl::Texture(gl::Format::R32F, w, h, 0, gl::Filter::Nearest, "ism.atlas_raw");
+      mRawFramebuffer.attach(mRaw, 0);
+      mRawFramebuffer.finish(1, "ism raw");
+      const std::vector<float> empty(size_t(w) * h, float(ML_ISM_EMPTY_DEPTH));
+      mDepthBits = gl::Buffer(empty.size() * sizeof(float), empty.data(), "ism depth bits");
+    } else {
+      mRaw = gl::Texture(gl::Format::Depth32F, w, h, 0, gl::Filter::Nearest, "ism.atlas_raw");
+      mRawFramebuffer.attachDepth(mRaw);
+      mRawFramebuffer.finish(0, "ism raw");
+      mDepthBits = gl::Buffer();
+    }
+    mPulled.clear();
+    mFilled.clear();
+    mPulledFramebuffers.clear();
+    mFilledFramebuffers.clear();
+    const int levels = ism::pyramidLevels(tile);
+    for (int l = 0; l < levels; ++l) {
+      const std::string n = std::to_string(l);
+      if (l > 0) {
+        mPulled.emplace_back(gl::Format::RG32F, w >> l, h >> l, 0, gl::Filter::Nearest, "ism pulled " + n);
+        gl::Framebuffer fb("ism pulled " + n);
+        fb.attach(mPulled.back(), 0);
+        fb.finish(1, "ism pull");
+        mPulledFramebuffers.push_back(std::move(fb));
+      }
+      if (l < levels - 1) {
+        mFilled.emplace_back(gl::Format::RG32F, w >> l, h >> l, 0, gl::Filter::Nearest, "ism filled " + n);
+        gl::Framebuffer fb("ism filled " + n);
+        fb.attach(mFilled.back(), 0);
+        fb.finish(1, "ism push");
+        mFilledFramebuffers.push_back(std::move(fb));
+      }
+    }
+  }
+  c.resources.put("ism.atlas_raw", &mRaw);
+  const bool pullPushOn = c.settings.getBool("ism.pull_push") && !mFilled.empty();
+  c.resources.put("ism.atlas", pullPushOn ? &mFilled[0] : &mRaw);
+}
+
+void IsmPass::splatRaster(const FrameContext& c, int vpls) {
+  mRawFramebuffer.bind();
+  gl::clearDepth(mRawFramebuffer, 1.0f);
+  gl::setViewport(0, 0, mLayout.width(), mLayout.height());
+  gl::setDepth(gl::DepthTest::Less, true);
+  mSplatRaster.use();
+  mSplatRaster.set("uPointsPerMap", mPointsPerMap);
+  mSplatRaster.set("uSlices", mPointSet.slices());
+  mSplatRaster.set("uTile", mLayout.tile);
+  mSplatRaster.set("uColumns", mLayout.columns);
+  mSplatRaster.set("uAtlasSize", glm::vec2(mLayout.width(), mLayout.height()));
+  mSplatRaster.set("uFar", c.gpuScene.diameter());
+  const int vplsPerDraw = std::max(1, kPointsPerDraw / mPointsPerMap);
+  for (int first = 0; first < vpls; first += vplsPerDraw) {
+    mSplatRaster.set("uFirstVpl", first);
+    gl::drawPoints(std::min(vplsPerDraw, vpls - first) * mPointsPerMap, 1.0f);
+  }
+  gl::setDepth(gl::DepthTest::Off, true);
+}
+
+void IsmPass::splatCompute(const FrameContext& c, int vpls) {
+  mDepthBits.bindStorage(ML_BINDING_ISM_DEPTH_BITS);
+  mSplatCompute.use();
+  mSplatCompute.set("uPointsPerMap", mPointsPerMap);
+  mSplatCompute.set("uSlices", mPointSet.slices());
+  mSplatCompute.set("uTile", mLayout.tile);
+  mSplatCompute.set("uColumns", mLayout.columns);
+  mSplatCompute.set("uAtlasWidth", mLayout.width());
+  mSplatCompute.set("uFar", c.gpuScene.diameter());
+  mSplatCompute.set("uFirstVpl", 0);
+  gl::dispatchCompute(groups(mPointsPerMap, ML_ISM_SPLAT_GROUP), vpls, 1);
+  gl::memoryBarrierAll();
+  mRawFramebuffer.bind();
+  gl::setViewport(0, 0, mLayout.width(), mLayout.height());
+  mResolve.use();
+  mResolve.set("uAtlasWidth", mLayout.width());
+  gl::drawFullscreenTriangle();
+  gl::memoryBarrierAll();  // the reset buffer, before the next frame's atomics
+}
+
+void IsmPass::pullPush() {
+  const int levels = int(mPulled.size()) + 1;
+  mPull.use();
+  for (int l = 1; l < levels; ++l) {
+    const gl::Texture& fine = l == 1 ? mRaw : mPulled[size_t(l - 2)];
+    fine.bind(ML_UNIT_SOURCE);
+    mPull.set("uFineIsDepth", l == 1 ? 1 : 0);
+    mPulledFramebuffers[size_t(l - 1)].bind();
+    gl::setViewport(0, 0, mLayout.width() >> l, mLayout.height() >> l);
+    gl::drawFullscreenTriangle();
+  }
+  mPush.use();
+  for (int l = levels - 2; l >= 0; --l) {
+    const gl::Texture& pulled = l == 0 ? mRaw : mPulled[size_t(l - 1)];
+    const gl::Texture& coarse = l == levels - 2 ? mPulled.back() : mFilled[size_t(l + 1)];
+    pulled.bind(ML_UNIT_SOURCE);
+    coarse.bind(ML_UNIT_SOURCE_2);
+    mPush.set("uPulledIsDepth", l == 0 ? 1 : 0);
+    mPush.set("uTile", mLayout.tile >> l);
+    mFilledFramebuffers[size_t(l)].bind();
+    gl::setViewport(0, 0, mLayout.width() >> l, mLayout.height() >> l);
+    gl::drawFullscreenTriangle();
+  }
+}
+
+void IsmPass::execute(const FrameContext& c) {
+  const int vpls = mVpls;
+  c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
+  mPoints.bindStorage(ML_BINDING_ISM_POINTS);
+  if (mCompute) splatCompute(c, vpls);
+  else splatRaster(c, vpls);
+  if (c.settings.getBool("ism.pull_push")) pullPush();
+}
+
+}  // namespace ml

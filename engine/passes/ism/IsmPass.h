@@ -1,0 +1,54 @@
+#pragma once
+// ism: imperfect shadow maps [RGKSDK09] (DESIGN.md §2): every VPL's paraboloid depth map rendered from a few
+// thousand surface points (its own slice of one area-proportional point set) into one atlas, then the holes
+// filled by pull-push over the whole atlas at once. Reads vpl_sample.vpls; writes ism.atlas_raw (the splat) and
+// ism.atlas (after pull-push; the same texture when ism.pull_push is off), texels = distance / scene diameter.
+#include <memory>
+
+#include "gl/Program.h"
+#include "passes/Pass.h"
+#include "passes/ism/IsmMath.h"
+#include "passes/ism/IsmPointSet.h"
+
+namespace ml {
+
+class IsmPass final : public Pass {
+ public:
+  static void registerSettings(PropertyRegistry& registry);
+  IsmPass();
+  std::string name() const override { return "ism"; }
+  std::vector<std::string> reads() const override { return {"vpl_sample.vpls"}; }
+  std::vector<std::string> writes() const override { return {"ism.atlas_raw", "ism.atlas"}; }
+  void setup(const FrameContext& context) override;
+  void execute(const FrameContext& context) override;
+  bool reloadShaders() override;
+
+  const ism::AtlasLayout& layout() const { return mLayout; }
+  const IsmPointSet& pointSet() const { return mPointSet; }
+  const TriangleSoup& triangles() const { return mSoup; }
+  // Recomputes the points' world positions from new vertex positions (same triangles) and uploads them: what an
+  // animated scene calls each frame it moves.
+  void updatePositions(const TriangleSoup& moved);
+
+ private:
+  void splatRaster(const FrameContext& c, int vpls);
+  void splatCompute(const FrameContext& c, int vpls);
+  void pullPush();
+
+  gl::Program mSplatRaster, mSplatCompute, mResolve, mPull, mPush;
+  ism::AtlasLayout mLayout;
+  int mVpls = 0, mPointsPerMap = 0;
+  bool mCompute = false;
+  uint32_t mSeed = 0;
+  const Scene* mScene = nullptr;
+  TriangleSoup mSoup;
+  IsmPointSet mPointSet;
+  gl::Buffer mPoints, mDepthBits;
+  gl::Texture mRaw;  // Depth32F (raster) or R32F (compute, resolved)
+  gl::Framebuffer mRawFramebuffer;
+  std::vector<gl::Texture> mPulled;  // levels 1..L (RG32F: depth, weight)
+  std::vector<gl::Texture> mFilled;  // levels 0..L-1 (RG32F)
+  std::vector<gl::Framebuffer> mPulledFramebuffers, mFilledFramebuffers;
+};
+
+}  // namespace ml

@@ -1,0 +1,217 @@
+#include "passes/ssbc/SsbcPass.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "gl/State.h"
+#include "shared/Bindings.h"
+#include "shared/Ssbc.h"
+
+namespace ml {
+
+namespace {
+// Levels the hierarchical integrator may start from for a window of `maxRadius` pixels (glsl startLevel()).
+int startLevelFor(int maxRadius) {
+  int level = 0;
+  while ((2 * maxRadius + 1) > 4 * (1 << level)) ++level;
+  return level;
+}
+int roundUp(int v, int multiple) { return (v + multiple - 1) / multiple * multiple; }
+}  // namespace
+
+void SsbcPass::registerSettings(PropertyRegistry& r) {
+  r.addInt("ssbc.iterations", 0, 0, kMaxIterations, "",
+           "screen-space bias compensation: times the residual operator T_r is applied (0 = off)");
+  r.addEnum("ssbc.integrator", "hierarchical", {"hierarchical", "brute"},
+            "hierarchical over a G-buffer pyramid, or every pixel within the bounding radius (the reference)");
+  r.addInt("ssbc.max_radius", 64, 1, 512, "pixels",
+           "cap on the bounding radius on screen; beyond it nothing is integrated (heat map channel G = 1)");
+  r.addFloat("ssbc.refine_ratio", 0.25, 0.0, 10.0, "",
+             "hierarchical: a smooth node is one patch when its radius < this × its distance from the receiver");
+  r.addFloat("ssbc.smooth_depth_tolerance", 0.03, 0.0, 10.0, "",
+             "hierarchical: a node is not one smooth surface when its view depths span more than this fraction");
+  r.addFloat("ssbc.smooth_normal_tolerance_deg", 15.0, 0.0, 180.0, "deg",
+             "hierarchical: ... or when a child's normal is farther than this from the node's mean normal");
+}
+
+bool SsbcPass::needed(const Settings& s) {
+  return s.getInt("ssbc.iterations") > 0 && std::isfinite(s.getFloat("vpl_gather.bound")) &&
+         s.getFloat("vpl_gather.bound") > 0.0f;
+}
+
+SsbcPass::SsbcPass()
+    : mGeometry0({{gl::Stage::Vertex, "common/fullscreen.vert"},
+                  {gl::Stage::Fragment, "passes/ssbc/geometry_level0.frag"}},
+                 "", "ssbc geometry level 0"),
+      mGeometryReduce({{gl::Stage::Vertex, "common/fullscreen.vert"},
+                       {gl::Stage::Fragment, "passes/ssbc/geometry_reduce.frag"}},
+                      "", "ssbc geometry reduce"),
+      mRadiance0({{gl::Stage::Vertex, "common/fullscreen.vert"},
+                  {gl::Stage::Fragment, "passes/ssbc/radiance_level0.frag"}},
+                 "", "ssbc radiance level 0"),
+      mRadianceReduce({{gl::Stage::Vertex, "common/fullscreen.vert"},
+                       {gl::Stage::Fragment, "passes/ssbc/radiance_reduce.frag"}},
+                      "", "ssbc radiance reduce"),
+      mIntegrate({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ssbc/integrate.frag"}},
+                 "", "ssbc integrate"),
+      mSum({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ssbc/sum.frag"}}, "",
+           "ssbc sum") {
+  for (int i = 0; i < kMaxIterations; ++i)
+    mSum.set("uIteration[" + std::to_string(i) + "]", int(ML_UNIT_COMPOSITE_FIRST) + i);
+}
+
+bool SsbcPass::reloadShaders() {
+  bool ok = mGeometry0.reload();
+  ok = mGeometryReduce.reload() && ok;
+  ok = mRadiance0.reload() && ok;
+  ok = mRadianceReduce.reload() && ok;
+  ok = mIntegrate.reload() && ok;
+  return mSum.reload() && ok;
+}
+
+void SsbcPass::setup(const FrameContext& c) {
+  const glm::ivec2 size{c.camera.width, c.camera.height};
+  const int levels = startLevelFor(c.settings.getInt("ssbc.max_radius")) + 1;
+  if (size != mSize || levels != mLevels) {
+    mSize = size;
+    mLevels = levels;
+    const int multiple = 1 << (levels - 1);
+    mPyramidSize = {roundUp(size.x, multiple), roundUp(size.y, multiple)};
+    auto pyramid = [&](const char* label) {
+      return gl::Texture::createMipmapped2D(gl::Format::RGBA32F, mPyramidSize.x, mPyramidSize.y, levels, label);
+    };
+    mArea = pyramid("ssbc.area");
+    mNormal = pyramid("ssbc.normal");
+    mShape = pyramid("ssbc.shape");
+    mRadiance = pyramid("ssbc.radiance");
+    mGeometryLevels.clear();
+    mRadianceLevels.clear();
+    for (int l = 0; l < levels; ++l) {
+      gl::Framebuffer g("ssbc geometry level " + std::to_string(l));
+      g.attachLevel(mArea, 0, l);
+      g.attachLevel(mNormal, 1, l);
+      g.attachLevel(mShape, 2, l);
+      g.finish(3, "ssbc geometry");
+      mGeometryLevels.push_back(std::move(g));
+      gl::Framebuffer r("ssbc radiance level " + std::to_string(l));
+      r.attachLevel(mRadiance, 0, l);
+      r.finish(1, "ssbc radiance");
+      mRadianceLevels.push_back(std::move(r));
+    }
+    for (int i = 0; i < kMaxIterations; ++i) {
+      Target& t = mIterations[size_t(i)];
+      t.colour = gl::Texture(gl::Format::RGBA32F, size.x, size.y, 0, gl::Filter::Nearest,
+                             "ssbc.iteration_" + std::to_string(i + 1));
+      t.stats = gl::Texture(gl::Format::RGBA32F, size.x, size.y, 0, gl::Filter::Nearest,
+                            "ssbc.stats_" + std::to_string(i + 1));
+      t.framebuffer = gl::Framebuffer("ssbc iteration " + std::to_string(i + 1));
+      t.framebuffer.attach(t.colour, 0);
+      t.framebuffer.attach(t.stats, 1);
+      t.framebuffer.finish(2, "ssbc iteration");
+    }
+    mSum0 = gl::Texture(gl::Format::RGBA32F, size.x, size.y, 0, gl::Filter::Nearest, "ssbc.compensation");
+    mSumFramebuffer = gl::Framebuffer("ssbc sum");
+    mSumFramebuffer.attach(mSum0, 0);
+    mSumFramebuffer.finish(1, "ssbc sum");
+  }
+  c.resources.put("ssbc.compensation", &mSum0);
+  c.resources.put("ssbc.iteration_1", &mIterations[0].colour);
+  c.resources.put("ssbc.iteration_2", &mIterations[1].colour);
+  c.resources.put("ssbc.samples", &mIterations[0].stats);
+}
+
+void SsbcPass::execute(const FrameContext& c) {
+  const int iterations = c.settings.getInt("ssbc.iterations");
+  const float bound = c.settings.getFloat("vpl_gather.bound");
+  // s: a pixel's size on the image plane at unit distance, from the projection's focal term (2 / (P11 · H)).
+  const float pixelSize = 2.0f / (c.camera.projection[1][1] * float(mSize.y));
+  c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
+  c.resources.get("gbuffer.normal").bind(ML_UNIT_GBUFFER_NORMAL);
+  c.resources.get("gbuffer.albedo").bind(ML_UNIT_GBUFFER_ALBEDO);
+  c.resources.get("gbuffer.depth").bind(ML_UNIT_SOURCE);
+
+  // The G-buffer pyramid (once per frame).
+  for (gl::Texture* t : {&mArea, &mNormal, &mShape}) t->setLevelRange(0, mLevels - 1);
+  mGeometryLevels[0].bind();
+  gl::setViewport(0, 0, mPyramidSize.x, mPyramidSize.y);
+  mGeometry0.use();
+  mGeometry0.set("uCameraPosition", c.camera.position);
+  mGeometry0.set("uCameraForward", c.camera.forward);
+  mGeometry0.set("uPixelSize", pixelSize);
+  mGeometry0.set("uSize", mSize);
+  gl::drawFullscreenTriangle();
+  mGeometryReduce.use();
+  mGeometryReduce.set("uCosNormalTolerance",
+                      float(std::cos(glm::radians(double(c.settings.getFloat("ssbc.smooth_normal_tolerance_deg"))))));
+  mGeometryReduce.set("uDepthTolerance", c.settings.getFloat("ssbc.smooth_depth_tolerance"));
+  mArea.bind(ML_UNIT_SSBC_AREA);
+  mNormal.bind(ML_UNIT_SSBC_NORMAL);
+  mShape.bind(ML_UNIT_SSBC_SHAPE);
+  for (int l = 1; l < mLevels; ++l) {
+    for (gl::Texture* t : {&mArea, &mNormal, &mShape}) t->setLevelRange(l - 1, l - 1);
+    mGeometryLevels[size_t(l)].bind();
+    gl::setViewport(0, 0, mPyramidSize.x >> l, mPyramidSize.y >> l);
+    gl::drawFullscreenTriangle();
+  }
+  for (gl::Texture* t : {&mArea, &mNormal, &mShape}) t->setLevelRange(0, mLevels - 1);
+
+  for (int k = 0; k < iterations; ++k) {
+    // The radiance pyramid of L_{k-1}: direct + bounded indirect first, then the previous iteration.
+    mRadiance.setLevelRange(0, mLevels - 1);
+    mRadianceLevels[0].bind();
+    gl::setViewport(0, 0, mPyramidSize.x, mPyramidSize.y);
+    mRadiance0.use();
+    mRadiance0.set("uSize", mSize);
+    mArea.bind(ML_UNIT_SSBC_AREA);
+    if (k == 0) {
+      c.resources.get("direct.radiance").bind(ML_UNIT_SSBC_INPUT);
+      c.resources.get("vpl_gather.indirect").bind(ML_UNIT_SSBC_INPUT + 1);
+      mRadiance0.set("uInputs", 2);
+    } else {
+      mIterations[size_t(k - 1)].colour.bind(ML_UNIT_SSBC_INPUT);
+      mRadiance0.set("uInputs", 1);
+    }
+    gl::drawFullscreenTriangle();
+    mRadianceReduce.use();
+    mRadiance.bind(ML_UNIT_SSBC_RADIANCE);
+    for (int l = 1; l < mLevels; ++l) {
+      mRadiance.setLevelRange(l - 1, l - 1);
+      mRadianceLevels[size_t(l)].bind();
+      gl::setViewport(0, 0, mPyramidSize.x >> l, mPyramidSize.y >> l);
+      gl::drawFullscreenTriangle();
+    }
+    mRadiance.setLevelRange(0, mLevels - 1);
+
+    Target& out = mIterations[size_t(k)];
+    out.framebuffer.bind();
+    gl::setViewport(0, 0, mSize.x, mSize.y);
+    mIntegrate.use();
+    mIntegrate.set("uIntegrator",
+                   c.settings.getEnum("ssbc.integrator") == "brute" ? ML_SSBC_BRUTE : ML_SSBC_HIERARCHICAL);
+    mIntegrate.set("uBound", bound);
+    mIntegrate.set("uPixelSize", pixelSize);
+    mIntegrate.set("uNearPlane", c.camera.nearPlane);
+    mIntegrate.set("uMaxRadius", c.settings.getInt("ssbc.max_radius"));
+    mIntegrate.set("uLevels", mLevels);
+    mIntegrate.set("uRefineRatio", c.settings.getFloat("ssbc.refine_ratio"));
+    mIntegrate.set("uSize", mSize);
+    mArea.bind(ML_UNIT_SSBC_AREA);
+    mNormal.bind(ML_UNIT_SSBC_NORMAL);
+    mShape.bind(ML_UNIT_SSBC_SHAPE);
+    mRadiance.bind(ML_UNIT_SSBC_RADIANCE);
+    gl::drawFullscreenTriangle();
+  }
+  for (int k = iterations; k < kMaxIterations; ++k) {
+    gl::clearColor(mIterations[size_t(k)].framebuffer, 0, glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+    gl::clearColor(mIterations[size_t(k)].framebuffer, 1, glm::vec4(0.0f));
+  }
+
+  mSumFramebuffer.bind();
+  gl::setViewport(0, 0, mSize.x, mSize.y);
+  mSum.use();
+  mSum.set("uCount", iterations);
+  for (int i = 0; i < kMaxIterations; ++i) mIterations[size_t(i)].colour.bind(unsigned(ML_UNIT_COMPOSITE_FIRST + i));
+  gl::drawFullscreenTriangle();
+}
+
+}  // namespace ml

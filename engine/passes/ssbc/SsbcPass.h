@@ -1,0 +1,50 @@
+#pragma once
+// ssbc: screen-space bias compensation [NED11] (DESIGN.md §3): restores the short-range transport that clamping
+// G to b removed, L = L_e + Σ_{k≥0} T_r^k (T L_e + T_b L^): ssbc.iterations times, the residual operator T_r is
+// integrated over the G-buffer within the bounding radius 1/√b (brute force, or hierarchically over a pyramid of
+// the G-buffer and the illumination refined where a discontinuity test fails) and the results are added.
+// Reads the G-buffer, direct.radiance and vpl_gather.indirect; writes ssbc.compensation (EXR layer
+// "compensation"), ssbc.iteration_1/2 ("compensation_1", "compensation_2") and ssbc.samples ("ssbc_samples").
+#include <array>
+
+#include "gl/Program.h"
+#include "passes/Pass.h"
+
+namespace ml {
+
+class SsbcPass final : public Pass {
+ public:
+  static void registerSettings(PropertyRegistry& registry);
+  // Whether the frame needs the pass: iterations > 0 and a finite bound (with b = ∞ nothing is clamped).
+  static bool needed(const Settings& settings);
+  SsbcPass();
+  std::string name() const override { return "ssbc"; }
+  std::vector<std::string> reads() const override {
+    return {"gbuffer.position", "gbuffer.normal", "gbuffer.albedo", "gbuffer.depth", "direct.radiance",
+            "vpl_gather.indirect"};
+  }
+  std::vector<std::string> writes() const override {
+    return {"ssbc.compensation", "ssbc.iteration_1", "ssbc.iteration_2", "ssbc.samples"};
+  }
+  void setup(const FrameContext& context) override;
+  void execute(const FrameContext& context) override;
+  bool reloadShaders() override;
+
+  static constexpr int kMaxIterations = 4;
+
+ private:
+  struct Target {
+    gl::Texture colour, stats;
+    gl::Framebuffer framebuffer;
+  };
+  gl::Program mGeometry0, mGeometryReduce, mRadiance0, mRadianceReduce, mIntegrate, mSum;
+  gl::Texture mArea, mNormal, mShape, mRadiance;  // pyramids
+  std::vector<gl::Framebuffer> mGeometryLevels, mRadianceLevels;
+  std::array<Target, kMaxIterations> mIterations;
+  gl::Texture mSum0, mSamples;
+  gl::Framebuffer mSumFramebuffer;
+  glm::ivec2 mSize{0}, mPyramidSize{0};
+  int mLevels = 0;
+};
+
+}  // namespace ml

@@ -1,0 +1,52 @@
+#pragma once
+// Imperfect shadow maps (ism pass): VPL i's paraboloid depth map is tile i of one atlas, row-major over
+// `columns` tiles of `tile` texels a side; a direction d (VPL frame, z = normal, d.z >= 0) is at
+// uv = d.xy / (1 + d.z) (DESIGN.md §3), texel ((uv + 1) / 2) · tile; texels hold distance / far. CPU twins:
+// engine/passes/ism/IsmMath.h.
+#include "common/frame.glsl"
+#include "common/paraboloid.glsl"
+#include "shared/Ism.h"
+
+ivec2 ismTileOrigin(int vpl, int columns, int tile) { return ivec2(vpl % columns, vpl / columns) * tile; }
+
+// Texel of `local` (a point in the VPL's frame with local.z >= 0, not at the origin) in its tile.
+ivec2 ismTexel(vec3 local, int tile) {
+  vec2 uv = paraboloidFromDirection(normalize(local));
+  return clamp(ivec2(floor((uv * 0.5 + 0.5) * float(tile))), ivec2(0), ivec2(tile - 1));
+}
+
+// World size (m) of one texel at distance `dist` in direction uv: 4 · dist / (tile · (1 + |uv|²)).
+float ismTexelFootprint(float dist, vec2 uv, int tile) { return 4.0 * dist / (float(tile) * (1.0 + dot(uv, uv))); }
+
+// Fraction of the VPL (index, at y with normal n) that receiver x (normal nx) sees, by a 2×2 bilinear
+// percentage-closer lookup in its tile. The receiver moves along its normal by `normalOffset` texel footprints
+// and its distance shrinks by `depthBias` footprints before the comparison (both in the paraboloid's texels at
+// the receiver's distance and uv, so the bias follows the map's resolution across the hemisphere).
+float ismVisibility(sampler2D atlas, int index, vec3 y, vec3 n, vec3 x, vec3 nx, int tile, int columns, float far,
+                    float depthBias, float normalOffset) {
+  vec3 t, b;
+  orthonormalFrame(n, t, b);
+  vec3 local0 = toFrame(x - y, t, b, n);
+  float dist0 = length(local0);
+  vec2 uv0 = paraboloidFromDirection(local0 / max(dist0, 1e-20));
+  vec3 q = x + nx * (normalOffset * ismTexelFootprint(dist0, uv0, tile));
+  vec3 local = toFrame(q - y, t, b, n);
+  local.z = max(local.z, 0.0);
+  float dist = length(local);
+  if (!(dist > 0.0)) return 1.0;
+  vec2 uv = paraboloidFromDirection(local / dist);
+  float dq = dist - depthBias * ismTexelFootprint(dist, uv, tile);
+  vec2 texel = (uv * 0.5 + 0.5) * float(tile) - 0.5;
+  ivec2 origin = ismTileOrigin(index, columns, tile);
+  vec2 base = floor(texel);
+  vec2 w = texel - base;
+  float lit = 0.0;
+  for (int j = 0; j < 4; ++j) {
+    ivec2 o = ivec2(j & 1, j >> 1);
+    ivec2 tc = clamp(ivec2(base) + o, ivec2(0), ivec2(tile - 1));
+    float stored = texelFetch(atlas, origin + tc, 0).r * far;
+    float weight = (o.x == 1 ? w.x : 1.0 - w.x) * (o.y == 1 ? w.y : 1.0 - w.y);
+    lit += dq <= stored ? weight : 0.0;
+  }
+  return lit;
+}

@@ -1,0 +1,56 @@
+#version 450 core
+// One coarser level of the G-buffer pyramid: sums of the 2×2 children, the bounding radius around the
+// meanPosition, and the discontinuity test: a node is one smooth surface when its four children are smooth and
+// covered, their normals agree with the mean within a tolerance and their view depths lie within a relative
+// tolerance.
+#include "shared/Ssbc.h"
+
+layout(binding = ML_UNIT_SSBC_AREA) uniform sampler2D uArea;
+layout(binding = ML_UNIT_SSBC_NORMAL) uniform sampler2D uNormal;
+layout(binding = ML_UNIT_SSBC_SHAPE) uniform sampler2D uShape;
+// The pass restricts the inputs' level range to the level below the one written, so lod 0 is that level.
+uniform float uCosNormalTolerance;
+uniform float uDepthTolerance;  // relative
+
+layout(location = 0) out vec4 oArea;
+layout(location = 1) out vec4 oNormal;
+layout(location = 2) out vec4 oShape;
+
+void main() {
+  ivec2 base = ivec2(gl_FragCoord.xy) * 2;
+  const int l = 0;
+  vec4 a[4], n[4], s[4];
+  vec4 area = vec4(0.0), normal = vec4(0.0);
+  vec4 shape = vec4(1e30, 0.0, 1.0, 0.0);
+  for (int i = 0; i < 4; ++i) {
+    ivec2 c = base + ivec2(i & 1, i >> 1);
+    a[i] = texelFetch(uArea, c, l);
+    n[i] = texelFetch(uNormal, c, l);
+    s[i] = texelFetch(uShape, c, l);
+    area += a[i];
+    normal.xyz += n[i].xyz;
+    shape.w += s[i].w;
+    if (a[i].w > 0.0) {
+      shape.x = min(shape.x, s[i].x);
+      shape.y = max(shape.y, s[i].y);
+    }
+    if (s[i].z == 0.0 || a[i].w == 0.0) shape.z = 0.0;
+  }
+  if (area.w > 0.0) {
+    vec3 meanPosition = area.xyz / area.w;
+    vec3 mean = normalize(normal.xyz + vec3(1e-30));
+    float radius = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      if (a[i].w == 0.0) continue;
+      radius = max(radius, length(a[i].xyz / a[i].w - meanPosition) + n[i].w);
+      if (dot(normalize(n[i].xyz + vec3(1e-30)), mean) < uCosNormalTolerance) shape.z = 0.0;
+    }
+    if (shape.y - shape.x > uDepthTolerance * shape.x) shape.z = 0.0;
+    normal.w = radius;
+  } else {
+    shape.z = 0.0;
+  }
+  oArea = area;
+  oNormal = normal;
+  oShape = shape;
+}

@@ -1,0 +1,20 @@
+#pragma once
+// Imperfect shadow maps (ism pass, [RGKSDK09]): binding points and constants shared by C++ and GLSL.
+// The point set is a storage buffer of vec4 world positions (w = 1), VPL i using slice i mod slices; the atlas
+// holds one square paraboloid tile per VPL, row-major over its columns, texels = linear distance / scene diameter.
+
+// Shader storage bindings (the VPL list is 1, the vpl_sample weight pyramids 2).
+#define ML_BINDING_ISM_POINTS 6
+#define ML_BINDING_ISM_DEPTH_BITS 7  // compute splat: one uint (float bits, atomicMin) per atlas texel
+// Texture unit of the ISM atlas in vpl_gather (units 16..21 are taken in shared/Bindings.h).
+#define ML_UNIT_ISM_ATLAS 28
+// Depth of an empty texel (nothing splatted, or a hole pull-push could not fill): the far distance, so an empty
+// texel never occludes.
+#define ML_ISM_EMPTY_DEPTH 1.0
+// Pull: children of a coarser texel whose depths exceed the nearest child's by more than this fraction of it are a
+// different (farther) surface and are left out of the average, so a coarse texel stands for the nearest surface
+// it covers; push interpolates the coarser texels under the same rule, so a far coarse value does not overwrite
+// the fill of a near surface.
+#define ML_ISM_DEPTH_INTERVAL 0.1
+// Threads per work group of the compute splat (x).
+#define ML_ISM_SPLAT_GROUP 256

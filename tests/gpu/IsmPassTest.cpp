@@ -1,0 +1,294 @@
+// ism vs CPU evaluations (DESIGN.md §6): the raw atlas against a CPU splat of the same points (both splat
+// methods), the GPU pull-push against the CPU pull-push of the same raw atlas, and the agreement of ISM
+// visibility with exact (hemicube) visibility over every lookup the gather makes, with the indirect images.
+#include "GpuTestUtil.h"
+#include "passes/common/ManyLightMath.h"
+#include "passes/ism/IsmMath.h"
+#include "passes/ism/IsmPointSet.h"
+#include "shared/Ism.h"
+#include "shared/Vpl.h"
+
+namespace ml::gputest {
+namespace {
+
+class IsmPassGpu : public GpuTest {};
+
+std::vector<gpu::VplGpu> readVplList(const Renderer& renderer, int count) {
+  std::vector<gpu::VplGpu> v(static_cast<size_t>(count));
+  renderer.resources().getBuffer("vpl_sample.vpls").read(0, v.size() * sizeof(gpu::VplGpu), v.data());
+  return v;
+}
+
+// The raw atlas a CPU splat of the same point set gives (GL texel order, row 0 at the bottom).
+std::vector<float> cpuSplat(const Scene& scene, const std::vector<gpu::VplGpu>& vpls, const ism::AtlasLayout& layout,
+                            int pointsPerMap, uint32_t seed) {
+  const TriangleSoup soup = TriangleSoup::fromScene(scene);
+  const int vplCount = int(vpls.size());
+  const int slices = std::max(1, std::min(vplCount, kMaxIsmPoints / pointsPerMap));
+  const IsmPointSet set = IsmPointSet::build(soup, pointsPerMap, slices, seed);
+  const std::vector<glm::vec4> points = set.worldPositions(soup);
+  const double far = 2.0 * double(scene.bounds().radius());
+  std::vector<float> atlas(size_t(layout.width()) * layout.height(), float(ML_ISM_EMPTY_DEPTH));
+  for (int v = 0; v < vplCount; ++v) {
+    if (vpls[size_t(v)].positionBounce.w == 0.0f) continue;
+    const glm::dvec3 y(vpls[size_t(v)].positionBounce), n(vpls[size_t(v)].normal);
+    const glm::ivec2 origin = layout.origin(v);
+    for (int j = 0; j < pointsPerMap; ++j) {
+      const auto s = ism::projectPoint(glm::dvec3(points[size_t((v % slices) * pointsPerMap + j)]), y, n, layout.tile, far);
+      if (!s) continue;
+      float& t = atlas[size_t(origin.y + s->texel.y) * layout.width() + origin.x + s->texel.x];
+      t = std::min(t, float(s->depth));
+    }
+  }
+  return atlas;
+}
+
+TEST_F(IsmPassGpu, RawAtlasMatchesACpuSplatOfTheSamePoints) {
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  const int count = 48, points = 2048, tile = 32;
+  for (const std::string splat : {"raster", "compute"}) {
+    Renderer renderer(scene, makeSettings(scene, {16, 16},
+                                          {"vpl_sample.count=" + std::to_string(count), "vpl_gather.visibility=ism",
+                                           "ism.points_per_map=" + std::to_string(points), "ism.splat=" + splat,
+                                           "ism.tile_size=" + std::to_string(tile), "ism.seed=4"}));
+    renderer.render(scene.camera, 0, 0.0);
+    const gl::Texture& raw = renderer.resources().get("ism.atlas_raw");
+    const auto layout = ism::atlasLayout(count, tile, 1 << 14);
+    ASSERT_EQ(raw.width(), layout->width());
+    ASSERT_EQ(raw.height(), layout->height());
+    const std::vector<float> gpu = raw.readFloats();
+    const std::vector<float> cpu = cpuSplat(scene, readVplList(renderer, count), *layout, points, 4);
+    int same = 0, filled = 0;
+    for (size_t i = 0; i < cpu.size(); ++i) {
+      filled += cpu[i] < float(ML_ISM_EMPTY_DEPTH);
+      same += std::abs(gpu[i] - cpu[i]) < 1e-5f;
+    }
+    std::printf("ism raw atlas (%s): %d of %zu texels as on the CPU (%d covered)\n", splat.c_str(), same, cpu.size(), filled);
+    EXPECT_GT(filled, int(cpu.size()) / 10);
+    // A point on a texel border may fall either way in float.
+    EXPECT_GE(double(same) / double(cpu.size()), 0.999) << splat;
+  }
+}
+
+TEST_F(IsmPassGpu, PullPushMatchesTheCpuPullPushOfTheRawAtlas) {
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  for (int tile : {16, 64}) {
+    Renderer renderer(scene, makeSettings(scene, {16, 16},
+                                          {"vpl_sample.count=37", "vpl_gather.visibility=ism", "ism.points_per_map=1024",
+                                           "ism.tile_size=" + std::to_string(tile), "ism.splat=compute"}));
+    renderer.render(scene.camera, 0, 0.0);
+    const gl::Texture& raw = renderer.resources().get("ism.atlas_raw");
+    const gl::Texture& filled = renderer.resources().get("ism.atlas");
+    ASSERT_NE(&raw, &filled);
+    const std::vector<float> rawTexels = raw.readFloats();
+    ism::DepthImage in(raw.width(), raw.height());
+    for (size_t i = 0; i < rawTexels.size(); ++i) {
+      in.depth[i] = rawTexels[i];
+      in.weight[i] = rawTexels[i] < float(ML_ISM_EMPTY_DEPTH) ? 1.0f : 0.0f;
+    }
+    const ism::DepthImage cpu = ism::pullPush(in, tile);
+    const std::vector<float> gpu = filled.readFloats();  // RG: depth, weight
+    double worst = 0.0;
+    int holes = 0;
+    for (size_t i = 0; i < cpu.depth.size(); ++i) {
+      worst = std::max(worst, double(std::abs(gpu[2 * i] - cpu.depth[i])));
+      holes += in.weight[i] == 0.0f;
+    }
+    std::printf("ism pull-push, tile %d: %d holes filled, worst |GPU − CPU| %.2e\n", tile, holes, worst);
+    EXPECT_GT(holes, 0);
+    EXPECT_LT(worst, 1e-5) << "tile " << tile;
+    // 37 VPLs in a 7×6 atlas: the five unused tiles stay empty.
+    const auto layout = ism::atlasLayout(37, tile, 1 << 14);
+    for (int v = 37; v < layout->columns * layout->rows; ++v) {
+      const glm::ivec2 o = layout->origin(v);
+      EXPECT_EQ(gpu[2 * (size_t(o.y + tile / 2) * raw.width() + o.x + tile / 2)], float(ML_ISM_EMPTY_DEPTH));
+    }
+  }
+}
+
+// ---- ISM against exact visibility, lookup by lookup -------------------------------------------------------
+
+// CPU twins of gather.frag's two lookups (exactVisibility, ismVisibility in glsl/common/ism.glsl).
+struct Atlas {
+  std::vector<float> texels;
+  int width = 0, channels = 1;
+  float at(int x, int y) const { return texels[(size_t(y) * width + x) * channels]; }
+};
+
+glm::dvec3 toFrame(const glm::dvec3& v, const glm::dvec3& t, const glm::dvec3& b, const glm::dvec3& n) {
+  return {glm::dot(v, t), glm::dot(v, b), glm::dot(v, n)};
+}
+
+int hemicubeFace(const glm::dvec3& d) {
+  const glm::dvec3 a = glm::abs(d);
+  if (d.z >= a.x && d.z >= a.y) return 0;
+  if (a.x >= a.y) return d.x > 0.0 ? 1 : 2;
+  return d.y > 0.0 ? 3 : 4;
+}
+glm::dvec3 hemicubeFaceCoordinates(int face, const glm::dvec3& d) {
+  switch (face) {
+    case 0: return d;
+    case 1: return {d.y, d.z, d.x};
+    case 2: return {d.y, d.z, -d.x};
+    case 3: return {d.x, d.z, d.y};
+    default: return {d.x, d.z, -d.y};
+  }
+}
+
+double pcf(const Atlas& atlas, glm::ivec2 origin, int res, glm::dvec2 texel, double dq, double far) {
+  const glm::dvec2 base = glm::floor(texel), w = texel - base;
+  double lit = 0.0;
+  for (int j = 0; j < 4; ++j) {
+    const glm::ivec2 o(j & 1, j >> 1);
+    const glm::ivec2 tc = glm::clamp(glm::ivec2(base) + o, glm::ivec2(0), glm::ivec2(res - 1));
+    const double stored = double(atlas.at(origin.x + tc.x, origin.y + tc.y)) * far;
+    const double weight = (o.x == 1 ? w.x : 1.0 - w.x) * (o.y == 1 ? w.y : 1.0 - w.y);
+    lit += dq <= stored ? weight : 0.0;
+  }
+  return lit;
+}
+
+double exactLookup(const Atlas& atlas, int columns, int res, double far, double bias, double normalOffset, int index,
+                   const glm::dvec3& y, const glm::dvec3& n, const glm::dvec3& x, const glm::dvec3& nx) {
+  glm::dvec3 t, b;
+  manylight::orthonormalFrame(n, t, b);
+  const double dist = glm::length(x - y);
+  const glm::dvec3 q = x + nx * (normalOffset * 2.0 * dist / res);
+  glm::dvec3 local = toFrame(q - y, t, b, n);
+  local.z = std::max(local.z, 0.0);
+  const int face = hemicubeFace(local);
+  const glm::dvec3 f = hemicubeFaceCoordinates(face, local);
+  if (f.z <= 0.0) return 1.0;
+  const int tile = index * ML_VPL_SHADOW_FACES + face;
+  const glm::ivec2 origin(tile % columns * res, tile / columns * res);
+  return pcf(atlas, origin, res, (glm::dvec2(f) / f.z * 0.5 + 0.5) * double(res) - 0.5, glm::length(q - y) - bias, far);
+}
+
+double ismLookup(const Atlas& atlas, const ism::AtlasLayout& layout, double far, double depthBias, double normalOffset,
+                 int index, const glm::dvec3& y, const glm::dvec3& n, const glm::dvec3& x, const glm::dvec3& nx) {
+  glm::dvec3 t, b;
+  manylight::orthonormalFrame(n, t, b);
+  const glm::dvec3 local0 = toFrame(x - y, t, b, n);
+  const double dist0 = glm::length(local0);
+  const glm::dvec2 uv0 = manylight::paraboloidFromDirection(local0 / std::max(dist0, 1e-20));
+  const glm::dvec3 q = x + nx * (normalOffset * ism::texelFootprint(dist0, uv0, layout.tile));
+  glm::dvec3 local = toFrame(q - y, t, b, n);
+  local.z = std::max(local.z, 0.0);
+  const double dist = glm::length(local);
+  if (!(dist > 0.0)) return 1.0;
+  const glm::dvec2 uv = manylight::paraboloidFromDirection(local / dist);
+  const double dq = dist - depthBias * ism::texelFootprint(dist, uv, layout.tile);
+  return pcf(atlas, layout.origin(index), layout.tile, (uv * 0.5 + 0.5) * double(layout.tile) - 0.5, dq, far);
+}
+
+struct Agreement {
+  long lookups = 0, same = 0;
+  long falseShadow = 0, leak = 0;  // ISM shadowed where exact is lit; ISM lit where exact is shadowed
+  double energyRatio = 0.0;  // Σ indirect (ISM) / Σ indirect (exact)
+};
+
+Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std::vector<std::string>& ismSettings) {
+  std::vector<std::string> common = {"vpl_sample.count=" + std::to_string(count), "vpl_gather.bound=inf"};
+  std::vector<std::string> exactSet = common, ismSet = common;
+  exactSet.push_back("vpl_gather.visibility=exact");
+  ismSet.push_back("vpl_gather.visibility=ism");
+  ismSet.insert(ismSet.end(), ismSettings.begin(), ismSettings.end());
+  Renderer exact(scene, makeSettings(scene, size, exactSet));
+  const LayeredImage exactImage = renderLayers(exact, scene.camera, {"indirect"});
+  Renderer imperfect(scene, makeSettings(scene, size, ismSet));
+  const LayeredImage ismImage = renderLayers(imperfect, scene.camera, {"indirect"});
+
+  const Settings& es = exact.settings();
+  const Settings& is = imperfect.settings();
+  const gl::Texture& exactTex = exact.resources().get("shadow_exact.atlas");
+  const gl::Texture& ismTex = imperfect.resources().get("ism.atlas");
+  const Atlas exactAtlas{exactTex.readFloats(), exactTex.width(), 1};
+  const Atlas ismAtlas{ismTex.readFloats(), ismTex.width(), gl::channelCount(ismTex.format())};
+  const int res = es.getInt("shadow_exact.resolution");
+  const auto layout = ism::atlasLayout(count, is.getInt("ism.tile_size"), 1 << 14);
+  const double far = 2.0 * double(scene.bounds().radius());
+  const std::vector<gpu::VplGpu> vpls = readVplList(exact, count), vplsIsm = readVplList(imperfect, count);
+  int nc = 0;
+  const std::vector<float> pos = readResourceTopDown(exact, "gbuffer.position", &nc);
+  const std::vector<float> nrm = readResourceTopDown(exact, "gbuffer.normal", &nc);
+  Agreement a;
+  for (size_t i = 0; i < pos.size() / 4; ++i) {
+    if (pos[i * 4 + 3] == 0.0f) continue;
+    const glm::dvec3 x(pos[i * 4], pos[i * 4 + 1], pos[i * 4 + 2]), nx(nrm[i * 4], nrm[i * 4 + 1], nrm[i * 4 + 2]);
+    for (int v = 0; v < count; ++v) {
+      const gpu::VplGpu& vpl = vpls[size_t(v)];
+      EXPECT_EQ(vpl.positionBounce, vplsIsm[size_t(v)].positionBounce) << "both frames draw the same VPLs";
+      if (vpl.positionBounce.w == 0.0f) continue;
+      const glm::dvec3 y(vpl.positionBounce), n(vpl.normal);
+      if (manylight::geometryTerm(x, nx, y, n) <= 0.0) continue;  // the gather makes no lookup
+      const double ve = exactLookup(exactAtlas, exactTex.width() / res, res, far, es.getFloat("shadow_exact.bias"),
+                                    es.getFloat("shadow_exact.normal_offset"), v, y, n, x, nx);
+      const double vi = ismLookup(ismAtlas, *layout, far, is.getFloat("ism.depth_bias"), is.getFloat("ism.normal_offset"),
+                                  v, y, n, x, nx);
+      ++a.lookups;
+      a.same += (ve >= 0.5) == (vi >= 0.5);
+      a.falseShadow += ve >= 0.5 && vi < 0.5;
+      a.leak += ve < 0.5 && vi >= 0.5;
+    }
+  }
+  double se = 0.0, si = 0.0;
+  const ImageLayer& le = layer(exactImage, "indirect");
+  const ImageLayer& li = layer(ismImage, "indirect");
+  for (int yy = 0; yy < size.y; ++yy)
+    for (int xx = 0; xx < size.x; ++xx)
+      for (int c = 0; c < 3; ++c) {
+        se += le.at(xx, yy, c);
+        si += li.at(xx, yy, c);
+      }
+  a.energyRatio = si / se;
+  return a;
+}
+
+TEST_F(IsmPassGpu, IsmVisibilityAgreesWithExactVisibilityOnCornellSpot) {
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  for (const std::string pullPush : {"true", "false"}) {
+    const Agreement a = ismAgreement(scene, {40, 40}, 256, {"ism.pull_push=" + pullPush});
+    const double fraction = double(a.same) / double(a.lookups);
+    std::printf("cornell_spot, 256 VPLs, pull_push=%s: ISM = exact visibility in %ld of %ld lookups (%.2f %%); "
+                "indirect energy ISM / exact %.4f\n",
+                pullPush.c_str(), a.same, a.lookups, 100.0 * fraction, a.energyRatio);
+    if (pullPush == "true") {
+      EXPECT_GT(fraction, 0.95);
+      EXPECT_NEAR(a.energyRatio, 1.0, 0.05);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ml::gputest
+
+namespace ml::gputest {
+namespace {
+// Tuning aid (not run by ctest; --gtest_also_run_disabled_tests): agreement for each settings list of
+// ML_ISM_SWEEP ("k=v,k=v;k=v..."), on ML_ISM_SCENE (default cornell_spot.json) with ML_ISM_VPLS VPLs (128).
+TEST_F(IsmPassGpu, DISABLED_SettingsSweep) {
+  const char* env = std::getenv("ML_ISM_SCENE");
+  const Scene scene = loadSceneFile(shippedScene(env ? env : "cornell_spot.json"));
+  const char* vplsEnv = std::getenv("ML_ISM_VPLS");
+  const int vpls = vplsEnv ? std::atoi(vplsEnv) : 128;
+  std::string sweep = std::getenv("ML_ISM_SWEEP") ? std::getenv("ML_ISM_SWEEP") : "ism.depth_bias=2";
+  size_t start = 0;
+  while (start <= sweep.size()) {
+    const size_t end = std::min(sweep.find(';', start), sweep.size());
+    const std::string item = sweep.substr(start, end - start);
+    std::vector<std::string> settings;
+    size_t a = 0;
+    while (a < item.size()) {
+      const size_t b = std::min(item.find(',', a), item.size());
+      settings.push_back(item.substr(a, b - a));
+      a = b + 1;
+    }
+    const Agreement r = ismAgreement(scene, {32, 32}, vpls, settings);
+    std::printf("%s: agreement %.2f %% (false shadow %.2f %%, leak %.2f %%) energy %.4f\n", item.c_str(),
+                100.0 * double(r.same) / double(r.lookups), 100.0 * double(r.falseShadow) / double(r.lookups),
+                100.0 * double(r.leak) / double(r.lookups), r.energyRatio);
+    start = end + 1;
+  }
+}
+}  // namespace
+}  // namespace ml::gputest
