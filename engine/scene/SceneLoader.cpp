@@ -8,6 +8,7 @@
 #include "core/JsonReader.h"
 #include "core/Log.h"
 #include "scene/GltfLoader.h"
+#include "scene/Scatter.h"
 #include "scene/Shapes.h"
 
 namespace ml {
@@ -19,6 +20,10 @@ constexpr int kSceneFormatVersion = 1;
 constexpr double kMaxCutoffDeg = 85.0;
 constexpr int kMaxSphereSubdivisions = 7;  // 20 * 4^7 = 327,680 triangles
 constexpr int kDefaultSphereSubdivisions = 4;
+// Scatter objects: bounds that keep a scene loadable in seconds and its triangles within 32-bit index ranges.
+constexpr int kMaxScatterCount = 1000000;
+constexpr int kMaxScatterSubdivisions = 5;          // 20 * 4^5 = 20,480 triangles a copy
+constexpr size_t kMaxScatterTriangles = 8000000;    // per scatter object
 // Below this sine of the angle between up and the view direction, the camera basis is undefined.
 constexpr float kMinUpSine = 1e-4f;
 
@@ -137,7 +142,7 @@ class SceneParser {
 
   void parseObject(const JsonReader& o, size_t index) {
     o.requireObject();
-    const std::string type = o.at("type").asEnum({"quad", "box", "sphere", "gltf"});
+    const std::string type = o.at("type").asEnum({"quad", "box", "sphere", "scatter", "gltf"});
     const std::vector<std::string> common = {"type", "material", "transform", "name"};
     auto allow = [&](std::initializer_list<const char*> extra) {
       std::vector<std::string> keys = common;
@@ -150,6 +155,8 @@ class SceneParser {
       allow({"size"});
     else if (type == "sphere")
       allow({"radius", "subdivisions", "inward"});
+    else if (type == "scatter")
+      allow({"shape", "count", "region_min", "region_max", "size_range", "subdivisions", "seed"});
     else
       allow({"file"});
 
@@ -182,6 +189,8 @@ class SceneParser {
       mesh = makeQuad(size);
     } else if (type == "box") {
       mesh = makeBox(positiveVec3(o.at("size")));
+    } else if (type == "scatter") {
+      mesh = parseScatter(o);
     } else {
       const float radius = float(o.at("radius").asPositive());
       int subdivisions = kDefaultSphereSubdivisions;
@@ -192,6 +201,34 @@ class SceneParser {
     mesh.material = material;
     transformMesh(mesh, transform);
     mScene.meshes.push_back(std::move(mesh));
+  }
+
+  // `scatter`: `count` copies of `shape` (sphere | box) with centres uniform in [region_min, region_max] and
+  // sizes (sphere radius, box edge) uniform in size_range, deterministic from `seed`.
+  static Mesh parseScatter(const JsonReader& o) {
+    ScatterParams p;
+    p.shape = o.at("shape").asEnum({"sphere", "box"});
+    p.count = o.at("count").asInt(1, kMaxScatterCount);
+    p.regionMin = o.at("region_min").asVec3();
+    const JsonReader regionMax = o.at("region_max");
+    p.regionMax = regionMax.asVec3();
+    for (int k = 0; k < 3; ++k)
+      if (!(p.regionMax[k] >= p.regionMin[k])) regionMax.at(size_t(k)).fail("region_max must be >= region_min");
+    const JsonReader range = o.at("size_range");
+    const glm::vec2 size = range.asVec2();
+    for (size_t k = 0; k < 2; ++k) range.at(k).asPositive();
+    if (!(size.y >= size.x)) range.at(1).fail("the largest size must be >= the smallest");
+    p.sizeMin = size.x;
+    p.sizeMax = size.y;
+    if (auto s = o.find("subdivisions")) {
+      if (p.shape != "sphere") s->fail("subdivisions apply to spheres only");
+      p.subdivisions = s->asInt(0, kMaxScatterSubdivisions);
+    }
+    if (auto s = o.find("seed")) p.seed = uint32_t(s->asInt(0, 2147483647));
+    if (scatterTrianglesPerCopy(p) * size_t(p.count) > kMaxScatterTriangles)
+      o.at("count").fail("count × triangles per copy = " + std::to_string(scatterTrianglesPerCopy(p) * size_t(p.count)) +
+                         " exceeds " + std::to_string(kMaxScatterTriangles) + " triangles");
+    return makeScatter(p);
   }
 
   void parseLight(const JsonReader& l, size_t index) {

@@ -20,7 +20,8 @@ float ismTexelFootprint(float dist, vec2 uv, int tile) { return 4.0 * dist / (fl
 
 // Fraction of the VPL (index, at y with normal n) that receiver x (normal nx) sees, by a 2×2 bilinear
 // percentage-closer lookup in its tile. The receiver moves along its normal by `normalOffset` texel footprints
-// and its distance shrinks by `depthBias` footprints before the comparison (both in the paraboloid's texels at
+// and its distance shrinks by `depthBias` footprints (times 1 / cos θ_x, the slope of its surface seen from the
+// VPL, at most ML_ISM_MAX_BIAS_SLOPE) before the comparison (both in the paraboloid's texels at
 // the receiver's distance and uv, so the bias follows the map's resolution across the hemisphere).
 float ismVisibility(sampler2D atlas, int index, vec3 y, vec3 n, vec3 x, vec3 nx, int tile, int columns, float far,
                     float depthBias, float normalOffset) {
@@ -35,7 +36,10 @@ float ismVisibility(sampler2D atlas, int index, vec3 y, vec3 n, vec3 x, vec3 nx,
   float dist = length(local);
   if (!(dist > 0.0)) return 1.0;
   vec2 uv = paraboloidFromDirection(local / dist);
-  float dq = dist - depthBias * ismTexelFootprint(dist, uv, tile);
+  // Slope-scaled: across one texel the receiver's own surface spans footprint / cos θ_x in depth.
+  float cosX = dot(nx, (y - x) / max(length(y - x), 1e-20));
+  float slope = min(1.0 / max(cosX, 1e-6), ML_ISM_MAX_BIAS_SLOPE);
+  float dq = dist - depthBias * slope * ismTexelFootprint(dist, uv, tile);
   vec2 texel = (uv * 0.5 + 0.5) * float(tile) - 0.5;
   ivec2 origin = ismTileOrigin(index, columns, tile);
   vec2 base = floor(texel);

@@ -16,5 +16,7 @@
 // it covers; push interpolates the coarser texels under the same rule, so a far coarse value does not overwrite
 // the fill of a near surface.
 #define ML_ISM_DEPTH_INTERVAL 0.1
+// Most the depth bias grows for a receiver seen at a grazing angle (1 / cos θ_x is clamped to this).
+#define ML_ISM_MAX_BIAS_SLOPE 4.0
 // Threads per work group of the compute splat (x).
 #define ML_ISM_SPLAT_GROUP 256

@@ -104,9 +104,19 @@ TEST_F(StabilityGpu, IndirectLightHardCases) {
   const Scene grazing = loadSceneText(sceneJson("", spot({0, 0.001f, 0}, {1, 0, 0})));
   expectFinite(grazing, grazing.camera, "spot grazing the floor, unbounded",
                withSmall({"vpl_gather.bound=inf", "vpl_sample.bounces=2"}));
+  // Imperfect shadow maps: both splats, with and without pull-push, grazing VPLs, a single (mostly empty) map.
+  for (const std::string splat : {"raster", "compute"})
+    expectFinite(box, box.camera, "ism visibility, " + splat + " splat",
+                 withSmall({"vpl_gather.visibility=ism", "ism.splat=" + splat, "ism.points_per_map=1024"}));
+  expectFinite(grazing, grazing.camera, "spot grazing the floor, ism without pull-push",
+               withSmall({"vpl_gather.visibility=ism", "ism.pull_push=false", "vpl_gather.bound=inf"}));
+  expectFinite(box, box.camera, "one VPL, ism",
+               withSmall({"vpl_sample.count=1", "vpl_gather.visibility=ism", "ism.tile_size=128", "ism.depth_bias=0"}));
   // A camera touching a lit surface: receivers at the VPLs' positions.
   expectFinite(box, makeCamera({0, 0.001f, 0.3f}, {0, 0, 0.3f}, {0, 0, -1}, 60.0f), "camera on the floor",
                withSmall({"vpl_gather.bound=inf"}));
+  expectFinite(box, makeCamera({0, 0.001f, 0.3f}, {0, 0, 0.3f}, {0, 0, -1}, 60.0f), "camera on the floor, ism",
+               withSmall({"vpl_gather.bound=inf", "vpl_gather.visibility=ism", "ism.normal_offset=0"}));
 }
 
 TEST_F(StabilityGpu, SpotLightOnTheFloor) {

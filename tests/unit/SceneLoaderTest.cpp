@@ -78,6 +78,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadSceneCase{"scene_albedo_range.json", "/materials/white/albedo/0", "out of range"},
         BadSceneCase{"scene_objects_not_array.json", "/objects", "expected an array"},
         BadSceneCase{"scene_quad_negative_size.json", "/objects/0/size/1", "expected a positive number"},
+        BadSceneCase{"scene_scatter_size_range.json", "/objects/0/size_range/1", "largest size"},
         BadSceneCase{"scene_bad_scale.json", "/objects/0/transform/scale/1", "expected a positive number"},
         BadSceneCase{"scene_sphere_subdivisions.json", "/objects/1/subdivisions", "out of range [0, 7]"},
         BadSceneCase{"scene_gltf_unknown_override.json", "/objects/1/material",

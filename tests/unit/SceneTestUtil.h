@@ -21,6 +21,9 @@ inline const PropertyRegistry& sceneTestRegistry() {
     r.addInt2("render.size", {512, 512}, 1, 16384, "px", "output size");
     r.addInt("direct.pcf_radius", 1, 0, 8, "texels", "PCF kernel radius");
     r.addFloat("direct.shadow_bias", 0.002, 0.0, 0.1, "m", "shadow map depth bias");
+    // What scenes/cornell_dense.json's render block sets.
+    r.addInt("vpl_sample.bounces", 3, 1, 4, "", "bounces");
+    r.addEnum("vpl_gather.visibility", "exact", {"exact", "ism", "none"}, "VPL visibility");
     return r;
   }();
   return registry;

@@ -23,10 +23,10 @@ void IsmPass::registerSettings(PropertyRegistry& r) {
   r.addEnum("ism.splat", "raster", {"raster", "compute"},
             "how points reach the atlas: 1-pixel points with the depth test, or a compute shader with atomicMin");
   r.addBool("ism.pull_push", true, "fill the maps' holes by pull-push (off: the raw splat is looked up)");
-  r.addFloat("ism.depth_bias", 1.0, 0.0, 64.0, "texels",
+  r.addFloat("ism.depth_bias", 1.5, 0.0, 64.0, "texels",
              "subtracted from the receiver's distance to the VPL, in paraboloid texel footprints at the receiver "
-             "(4 d / (tile (1 + |uv|²)) m)");
-  r.addFloat("ism.normal_offset", 1.0, 0.0, 64.0, "texels",
+             "(4 d / (tile (1 + |uv|²)) m), times 1 / cos θ of the receiver (at most 4)");
+  r.addFloat("ism.normal_offset", 0.5, 0.0, 64.0, "texels",
              "receiver moved along its normal by this many paraboloid texel footprints before the lookup");
   r.addInt("ism.seed", 1, 0, 2147483647, "", "seed of the surface point set");
 }

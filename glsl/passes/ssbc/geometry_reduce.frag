@@ -14,7 +14,7 @@ uniform float uDepthTolerance;  // relative
 
 layout(location = 0) out vec4 oArea;
 layout(location = 1) out vec4 oNormal;
-layout(location = 2) out vec4 oShape;
+layout(location = 2) out vec4 oShape;  // x/y: min/max view depth, z: smooth flag, w: normal spread (rad)
 
 void main() {
   ivec2 base = ivec2(gl_FragCoord.xy) * 2;
@@ -22,6 +22,7 @@ void main() {
   vec4 a[4], n[4], s[4];
   vec4 area = vec4(0.0), normal = vec4(0.0);
   vec4 shape = vec4(1e30, 0.0, 1.0, 0.0);
+  float spread = 0.0;
   for (int i = 0; i < 4; ++i) {
     ivec2 c = base + ivec2(i & 1, i >> 1);
     a[i] = texelFetch(uArea, c, l);
@@ -29,7 +30,6 @@ void main() {
     s[i] = texelFetch(uShape, c, l);
     area += a[i];
     normal.xyz += n[i].xyz;
-    shape.w += s[i].w;
     if (a[i].w > 0.0) {
       shape.x = min(shape.x, s[i].x);
       shape.y = max(shape.y, s[i].y);
@@ -43,10 +43,14 @@ void main() {
     for (int i = 0; i < 4; ++i) {
       if (a[i].w == 0.0) continue;
       radius = max(radius, length(a[i].xyz / a[i].w - meanPosition) + n[i].w);
-      if (dot(normalize(n[i].xyz + vec3(1e-30)), mean) < uCosNormalTolerance) shape.z = 0.0;
+      float c = dot(normalize(n[i].xyz + vec3(1e-30)), mean);
+      if (c < uCosNormalTolerance) shape.z = 0.0;
+      // Largest angle between a point's normal and the mean: the child's mean's angle plus its own spread.
+      spread = max(spread, acos(clamp(c, -1.0, 1.0)) + s[i].w);
     }
     if (shape.y - shape.x > uDepthTolerance * shape.x) shape.z = 0.0;
     normal.w = radius;
+    shape.w = spread;
   } else {
     shape.z = 0.0;
   }

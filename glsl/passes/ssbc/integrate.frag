@@ -71,39 +71,68 @@ void main() {
       }
     }
   } else {
+    // Depth-first over each start node's quadtree without a stack (llvmpipe keeps local arrays in memory): after
+    // a node is taken or skipped, move to its next sibling, climbing while it was the last of four.
     int level = startLevel(radius);
-    ivec3 stack[ML_SSBC_STACK];
-    int top = 0;
     ivec2 lo = max(pixel - radius, ivec2(0)) >> level, hi = min(pixel + radius, uSize - 1) >> level;
-    for (int y = lo.y; y <= hi.y; ++y)
-      for (int x = lo.x; x <= hi.x; ++x) stack[top++] = ivec3(x, y, level);
-    while (top > 0) {
-      ivec3 node = stack[--top];
-      int l = node.z;
-      vec4 a = texelFetch(uArea, node.xy, l);
-      if (a.w == 0.0) continue;
-      if (l == 0 && node.xy == pixel) continue;
-      vec3 c = a.xyz / a.w;
-      vec4 nr = texelFetch(uPatchNormal, node.xy, l);
-      float r = nr.w;
-      float dist = length(c - gX);
-      if (dist - r >= gBoundingRadius) continue;  // wholly outside the bounding sphere
-      bool leaf = l == 0;
-      bool accept = leaf;
-      if (!leaf) {
-        bool isSmooth = texelFetch(uShape, node.xy, l).z != 0.0;
-        accept = isSmooth && dist + r < gBoundingRadius && r < uRefineRatio * (dist - r);
-      }
-      if (accept) {
-        if (leaf && dist * dist >= gBoundingRadius * gBoundingRadius) continue;
-        sum += residualGeometry(gX, gN, c, normalize(nr.xyz), uBound) * texelFetch(uRadiance, node.xy, l).rgb;
-        samples += 1.0;
-      } else if (top + 4 <= ML_SSBC_STACK) {
-        for (int i = 0; i < 4; ++i) stack[top++] = ivec3(node.xy * 2 + ivec2(i & 1, i >> 1), l - 1);
-      } else {
-        // Out of stack (never with the start level above): take the node as one patch.
-        sum += residualGeometry(gX, gN, c, normalize(nr.xyz), uBound) * texelFetch(uRadiance, node.xy, l).rgb;
-        samples += 1.0;
+    for (int sy = lo.y; sy <= hi.y; ++sy) {
+      for (int sx = lo.x; sx <= hi.x; ++sx) {
+        ivec2 node = ivec2(sx, sy);
+        int l = level;
+        while (true) {
+          bool refine = false;
+          vec4 a = texelFetch(uArea, node, l);
+          if (a.w > 0.0 && !(l == 0 && node == pixel)) {
+            vec3 c = a.xyz / a.w;
+            vec4 nr = texelFetch(uPatchNormal, node, l);
+            float r = nr.w;
+            float dist = length(c - gX);
+            if (dist - r < gBoundingRadius) {  // else wholly outside the bounding sphere
+              bool take = l == 0 ? dist * dist < gBoundingRadius * gBoundingRadius : false;
+              if (l > 0) {
+                vec4 shape = texelFetch(uShape, node, l);
+                bool isSmooth = shape.z != 0.0;
+                vec3 mean = normalize(nr.xyz);
+                // The receiver's own flat surface (ML_SSBC_COPLANAR): most of every window, and it sends nothing.
+                bool coplanar = isSmooth && shape.w + acos(clamp(dot(mean, gN), -1.0, 1.0)) <= ML_SSBC_COPLANAR &&
+                                abs(dot(c - gX, gN)) <= sin(ML_SSBC_COPLANAR) * (dist + r);
+                bool inside = dist + r < gBoundingRadius;
+                take = !coplanar && isSmooth && inside && r < uRefineRatio * (dist - r);
+                // A node that is not one smooth surface (a crease, an edge) but small from x at half the ratio is
+                // taken as its four children, each with its own mean normal, instead of refining to pixels.
+                bool asChildren = !coplanar && !isSmooth && inside && r < 0.5 * uRefineRatio * (dist - r);
+                if (asChildren) {
+                  for (int i = 0; i < 4; ++i) {
+                    ivec2 child = node * 2 + ivec2(i & 1, i >> 1);
+                    vec4 ca = texelFetch(uArea, child, l - 1);
+                    if (ca.w == 0.0) continue;
+                    vec4 cn = texelFetch(uPatchNormal, child, l - 1);
+                    sum += residualGeometry(gX, gN, ca.xyz / ca.w, normalize(cn.xyz), uBound) *
+                           texelFetch(uRadiance, child, l - 1).rgb;
+                    samples += 1.0;
+                  }
+                }
+                refine = !coplanar && !take && !asChildren;
+              }
+              if (take) {
+                sum += residualGeometry(gX, gN, c, normalize(nr.xyz), uBound) * texelFetch(uRadiance, node, l).rgb;
+                samples += 1.0;
+              }
+            }
+          }
+          if (refine) {
+            node *= 2;
+            --l;
+            continue;
+          }
+          // Next sibling, climbing out of finished quads; done when back at the start level.
+          while (l < level && (node.x & 1) == 1 && (node.y & 1) == 1) {
+            node >>= 1;
+            ++l;
+          }
+          if (l == level) break;
+          node = (node.x & 1) == 0 ? node + ivec2(1, 0) : ivec2(node.x - 1, node.y + 1);
+        }
       }
     }
   }

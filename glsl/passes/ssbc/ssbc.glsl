@@ -7,6 +7,11 @@
 
 // |cos θ_cam| below this is taken as this: a pixel seeing a surface edge-on stands for a bounded area.
 const float ML_SSBC_MIN_COS_CAMERA = 0.05;
+// A node whose normals all lie within this angle of the receiver's normal, and whose points lie within this
+// angle of the receiver's tangent plane, is the receiver's own flat surface: cos θ_x ≈ 0 for all of it, so it
+// sends nothing and is skipped whole (rad; 1°). Curved surfaces (the integrating sphere) are not flat at this
+// tolerance beyond their nearest pixels, whose share is negligible.
+const float ML_SSBC_COPLANAR = 0.017453;
 // Pairs nearer than √this are the same point (m²): no transport between them.
 const float ML_SSBC_MIN_DISTANCE2 = 1e-10;
 

@@ -1,0 +1,224 @@
+// ssbc vs CPU evaluations (DESIGN.md §3, §6): one residual iteration in a concave corner against numerical
+// integration of the closed-form bracket, hierarchical against brute force, the integrating sphere, and
+// hard cases.
+#include "GpuTestUtil.h"
+#include "passes/common/ManyLightMath.h"
+#include "scene/SpotFalloff.h"
+#include "shared/Vpl.h"
+
+namespace ml::gputest {
+namespace {
+
+class SsbcGpu : public GpuTest {};
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A floor (y = 0, albedo 0.7) and a back wall (z = 0, albedo 0.5) meeting at a right angle, lit by a spot light;
+// the camera looks into the corner so that the bounding radius around the tested pixels is on screen.
+std::string cornerSceneJson() {
+  return R"({"version": 1,
+    "camera": {"position": [0, 1.3, 1.6], "target": [0, 0.25, 0], "up": [0, 1, 0], "fov_y_deg": 55},
+    "materials": {"floor": {"albedo": [0.7, 0.7, 0.7]}, "wall": {"albedo": [0.5, 0.5, 0.5]}},
+    "objects": [
+      {"type": "quad", "material": "floor", "size": [4, 3], "transform": {"translate": [0, 0, 1.5], "rotate_deg": [1, 0, 0, -90]}},
+      {"type": "quad", "material": "wall", "size": [4, 3], "transform": {"translate": [0, 1.5, 0]}}],
+    "lights": [{"type": "spot", "position": [0.3, 0.9, 0.8], "direction": [-0.2, -0.6, -0.7], "intensity": [3, 3, 3],
+                "cutoff_angle_deg": 60, "beam_width_deg": 45}]})";
+}
+
+std::vector<gpu::VplGpu> readVpls(const Renderer& renderer, int count) {
+  std::vector<gpu::VplGpu> v(static_cast<size_t>(count));
+  renderer.resources().getBuffer("vpl_sample.vpls").read(0, v.size() * sizeof(gpu::VplGpu), v.data());
+  return v;
+}
+
+struct Surface {
+  glm::dvec3 normal;
+  double albedo;
+};
+// The bracket T L_e + T_b L^ at a point of the corner: direct light (no occluders) + the VPLs' bounded light.
+double bracket(const Scene& scene, const std::vector<gpu::VplGpu>& vpls, double bound, const glm::dvec3& y,
+               const Surface& s) {
+  const SpotLight& light = scene.lights[0];
+  const glm::dvec3 toLight = glm::dvec3(light.position) - y;
+  const double d2 = glm::dot(toLight, toLight);
+  const double cosTheta = std::max(0.0, glm::dot(s.normal, toLight / std::sqrt(d2)));
+  double l = s.albedo / kPi * double(spotIntensityTowards(light, glm::vec3(y)).x) * cosTheta / d2;
+  for (const gpu::VplGpu& v : vpls) {
+    if (v.positionBounce.w == 0.0f) continue;
+    const double g = manylight::geometryTerm(y, s.normal, glm::dvec3(v.positionBounce), glm::dvec3(v.normal));
+    l += s.albedo / kPi * double(v.flux.x) / kPi * manylight::boundedG(g, bound);
+  }
+  return l;
+}
+
+// (T_r bracket)(x) by a fine midpoint rule over the other surface of the corner (the receiver's own plane sends
+// nothing), within the bounding radius.
+double residualTransport(const Scene& scene, const std::vector<gpu::VplGpu>& vpls, double bound,
+                         const glm::dvec3& x, bool onFloor) {
+  const Surface floor{{0, 1, 0}, 0.7}, wall{{0, 0, 1}, 0.5};
+  const Surface& receiver = onFloor ? floor : wall;
+  const Surface& other = onFloor ? wall : floor;
+  const double rb = 1.0 / std::sqrt(bound);
+  const int n = 400;
+  const double h = 2.0 * rb / n;
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double u = x.x - rb + (i + 0.5) * h, v = (j + 0.5) * h * 0.5;  // v: distance from the crease
+      const double dv = h * 0.5;
+      const glm::dvec3 y = onFloor ? glm::dvec3(u, v, 0.0) : glm::dvec3(u, 0.0, v);
+      const double g = manylight::geometryTerm(x, receiver.normal, y, other.normal);
+      const double r = manylight::residualG(g, bound);
+      if (r <= 0.0) continue;
+      sum += r * bracket(scene, vpls, bound, y, other) * h * dv;
+    }
+  return receiver.albedo / kPi * sum;
+}
+
+TEST_F(SsbcGpu, OneIterationInAConcaveCornerMatchesNumericalIntegration) {
+  const Scene scene = loadSceneText(cornerSceneJson());
+  const glm::ivec2 size(128, 128);
+  const double bound = 16.0;  // bounding radius 25 cm
+  Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=16", "vpl_sample.bounces=1",
+                                                      "vpl_gather.visibility=none", "vpl_gather.bound=16",
+                                                      "ssbc.iterations=1", "ssbc.integrator=brute"}));
+  const LayeredImage img = renderLayers(renderer, scene.camera, {"compensation_1", "ssbc_samples"});
+  const std::vector<gpu::VplGpu> vpls = readVpls(renderer, 16);
+  int nc = 0;
+  const std::vector<float> pos = readResourceTopDown(renderer, "gbuffer.position", &nc);
+  double worst = 0.0, sumGpu = 0.0, sumCpu = 0.0;
+  int tested = 0;
+  for (int py = 4; py < size.y - 4; py += 3)
+    for (int px = 30; px < size.x - 30; px += 7) {
+      const size_t i = (size_t(py) * size.x + px) * 4;
+      if (pos[i + 3] == 0.0f) continue;
+      const glm::dvec3 x(pos[i], pos[i + 1], pos[i + 2]);
+      const bool onFloor = std::abs(x.y) < 1e-4;
+      const double distanceToCrease = onFloor ? x.z : x.y;
+      // Away from the crease (pixel-sized cells resolve the 1/d² there) and from the surfaces' far edges.
+      if (distanceToCrease < 0.08 || distanceToCrease > 0.2 || std::abs(x.x) > 1.0) continue;
+      ASSERT_EQ(layer(img, "ssbc_samples").at(px, py, 1), 0.0f) << "window not capped";
+      const double cpu = residualTransport(scene, vpls, bound, x, onFloor);
+      const double gpu = layer(img, "compensation_1").at(px, py, 0);
+      sumGpu += gpu;
+      sumCpu += cpu;
+      worst = std::max(worst, relativeError(gpu, cpu, 1e-6));
+      ++tested;
+    }
+  std::printf("ssbc corner, b = 16: %d pixels, energy GPU / CPU %.4f, worst relative error %.3f\n", tested,
+              sumGpu / sumCpu, worst);
+  EXPECT_GT(tested, 20);
+  EXPECT_NEAR(sumGpu / sumCpu, 1.0, 0.03);
+  EXPECT_LT(worst, 0.08);
+}
+
+double sumOf(const ImageLayer& l) {
+  double s = 0.0;
+  for (int y = 0; y < l.height; ++y)
+    for (int x = 0; x < l.width; ++x) s += l.at(x, y, 0) + l.at(x, y, 1) + l.at(x, y, 2);
+  return s;
+}
+
+TEST_F(SsbcGpu, HierarchicalAgreesWithBruteForce) {
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  const glm::ivec2 size(96, 96);
+  auto render = [&](const std::string& integrator) {
+    Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=256", "ssbc.iterations=2",
+                                                        "ssbc.integrator=" + integrator}));
+    return renderLayers(renderer, scene.camera, {"compensation", "compensation_1", "compensation_2", "ssbc_samples"});
+  };
+  const LayeredImage brute = render("brute"), hier = render("hierarchical");
+  for (const char* name : {"compensation_1", "compensation_2", "compensation"}) {
+    const double ratio = sumOf(layer(hier, name)) / sumOf(layer(brute, name));
+    double num = 0.0, den = 0.0;
+    for (size_t i = 0; i < layer(brute, name).data.size(); ++i) {
+      if (i % 4 == 3) continue;
+      const double d = double(layer(hier, name).data[i]) - layer(brute, name).data[i];
+      num += d * d;
+      den += double(layer(brute, name).data[i]) * layer(brute, name).data[i];
+    }
+    std::printf("ssbc hierarchical vs brute, %s: energy %.4f, relative L2 error %.4f\n", name, ratio,
+                std::sqrt(num / den));
+    EXPECT_NEAR(ratio, 1.0, 0.02) << name;
+    EXPECT_LT(std::sqrt(num / den), 0.05) << name;
+  }
+  const double hierSamples = sumOf(layer(hier, "ssbc_samples")), bruteSamples = sumOf(layer(brute, "ssbc_samples"));
+  std::printf("ssbc samples per pixel: brute %.1f, hierarchical %.1f\n", bruteSamples / (size.x * size.y),
+              hierSamples / (size.x * size.y));
+  EXPECT_LT(hierSamples, 0.5 * bruteSamples);
+}
+
+TEST_F(SsbcGpu, IntegratingSphereMovesTowardTheAnalyticIrradiance) {
+  // On a sphere G = 1/(4R²) for every pair, so with b below it one iteration gives every visible pixel the same
+  // ρ/π · (G − b) · Σ_visible dA_y L(y): the camera's share of the sphere bounds what can be restored.
+  const Scene scene = loadSceneFile(shippedScene("integrating_sphere.json"));
+  const glm::ivec2 size(40, 40);
+  const double rho = 0.5, radius = 1.0, bound = 0.05, g = 1.0 / (4.0 * radius * radius);
+  const double power = spotTotalPower(scene.lights[0]).x;
+  const double analytic = rho * power / (4.0 * kPi * radius * radius) * (1.0 - std::pow(rho, 4)) / (1.0 - rho);
+  for (const float fov : {70.0f, 150.0f}) {
+    const Camera camera = makeCamera({0, 0, 0.3f}, {0, 0, -1}, {0, 1, 0}, fov);
+    double previous = 0.0;
+    for (int iterations = 0; iterations <= 3; ++iterations) {
+      Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=512", "vpl_gather.visibility=none",
+                                                          "vpl_gather.bound=0.05", "ssbc.max_radius=64",
+                                                          "ssbc.iterations=" + std::to_string(iterations)}));
+      const LayeredImage img =
+          renderLayers(renderer, camera, {"direct", "indirect", "compensation", "compensation_1", "albedo"});
+      int nc = 0;
+      const std::vector<float> pos = readResourceTopDown(renderer, "gbuffer.position", &nc);
+      const std::vector<float> nrm = readResourceTopDown(renderer, "gbuffer.normal", &nc);
+      const double pixel = 2.0 * std::tan(glm::radians(double(fov)) / 2.0) / size.y;
+      const glm::dvec3 eye(camera.position), forward(0, 0, -1);
+      double e = 0.0, visibleArea = 0.0, areaRadiance = 0.0, comp1 = 0.0;
+      for (int y = 0; y < size.y; ++y)
+        for (int x = 0; x < size.x; ++x) {
+          const size_t i = (size_t(y) * size.x + x) * 4;
+          const double albedo = layer(img, "albedo").at(x, y, 0);
+          const double l = layer(img, "indirect").at(x, y, 0) + layer(img, "compensation").at(x, y, 0);
+          e += l * kPi / albedo;
+          const glm::dvec3 p(pos[i], pos[i + 1], pos[i + 2]), n(nrm[i], nrm[i + 1], nrm[i + 2]);
+          const glm::dvec3 ray = p - eye;
+          const double t = glm::length(ray), cosAlpha = glm::dot(ray / t, forward);
+          const double area = pixel * pixel * std::pow(cosAlpha, 3) * t * t / std::max(std::abs(glm::dot(n, ray / t)), 0.05);
+          visibleArea += area;
+          areaRadiance += area * (layer(img, "direct").at(x, y, 0) + layer(img, "indirect").at(x, y, 0));
+          comp1 += layer(img, "compensation_1").at(x, y, 0);
+        }
+      e /= size.x * size.y;
+      comp1 /= size.x * size.y;
+      std::printf("integrating sphere, fov %.0f° (%.3f of the sphere seen), b = 0.05, %d iteration(s): mean E %.4f = "
+                  "%.3f of the analytic %.4f\n",
+                  double(fov), visibleArea / (4.0 * kPi * radius * radius), iterations, e, e / analytic, analytic);
+      if (iterations == 1) {
+        const double predicted = rho / kPi * (g - bound) * areaRadiance;
+        std::printf("  first iteration: GPU %.5f, ρ/π (G − b) Σ dA L over the visible pixels %.5f\n", comp1, predicted);
+        EXPECT_NEAR(comp1 / predicted, 1.0, 0.03);
+      }
+      if (iterations > 0) {
+        EXPECT_GT(e, previous) << "each iteration adds energy";
+      }
+      EXPECT_LT(e, analytic * 1.01) << "never more than the analytic value";
+      previous = e;
+    }
+  }
+}
+
+TEST_F(SsbcGpu, HardCasesStayFinite) {
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  for (const std::string extra : {"vpl_gather.bound=1e-6", "vpl_gather.bound=1e30", "ssbc.max_radius=1",
+                                  "ssbc.max_radius=512", "ssbc.refine_ratio=0", "ssbc.refine_ratio=10"}) {
+    SCOPED_TRACE(extra);
+    Renderer renderer(scene, makeSettings(scene, {40, 32}, {"vpl_sample.count=64", "ssbc.iterations=4", extra}));
+    const LayeredImage img = renderLayers(renderer, makeCamera({0, 0.05f, 0.9f}, {0, 0.0f, -1}, {0, 1, 0}, 90.0f));
+    for (const ImageLayer& l : img.layers) EXPECT_EQ(countNonFinite(l), 0u) << l.name;
+  }
+  // b = inf or no iterations: no ssbc pass at all.
+  Renderer none(scene, makeSettings(scene, {16, 16}, {"vpl_gather.bound=inf", "ssbc.iterations=2"}));
+  const auto names = none.passNames();
+  EXPECT_EQ(std::find(names.begin(), names.end(), "ssbc"), names.end());
+}
+
+}  // namespace
+}  // namespace ml::gputest
