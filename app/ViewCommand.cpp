@@ -47,6 +47,12 @@ const char* kHotkeys = R"(viewer hotkeys:
   ] / [             VPL count x2 / /2 (vpl_sample.count)
   . / ,             bound b x2 / /2 (vpl_gather.bound; "," from inf goes to 64, "." past 1e6 to inf)
   P                 toggle the VPLs drawn as points (vpl_overlay.show; bounce 1 yellow, 2 cyan, 3 magenta, 4 white)
+  K / J             bias compensation iterations +1 / -1 (ssbc.iterations, 0 - 4)
+  C                 show the compensation (tonemap.source = compensation)
+  N                 show the SSBC heat map: patches integrated per pixel, red where the window was capped
+  G                 VPL visibility: imperfect shadow maps <-> exact shadow maps (vpl_gather.visibility ism / exact)
+  X                 ISM points per map x2, 16384 wraps to 1024 (ism.points_per_map)
+  B                 show the ISM atlas: after pull-push, then raw (tonemap.source = ism_atlas / ism_atlas_raw)
   R                 reset the camera to the scene's
   F5                reload shaders                   F12  save a capture (EXR + PNG) of this frame
   H                 print these hotkeys              Esc  quit
@@ -163,14 +169,31 @@ int viewCommand(int argc, char** argv) {
     if (hasPass("vpl_sample")) return "";
     return scene.lights.empty() ? " (the scene has no lights: no VPLs)" : " (indirect light is off: I turns it on)";
   };
+  // Why the compensation shows nothing (ssbc runs with indirect light, iterations > 0 and a finite bound b > 0).
+  auto ssbcNote = [&]() -> std::string {
+    if (hasPass("ssbc")) return "";
+    if (!hasPass("vpl_sample")) return indirectNote();
+    if (settings.getInt("ssbc.iterations") == 0) return " (ssbc.iterations is 0: K adds one)";
+    return " (the bound b is inf or 0: nothing is clamped, nothing to compensate)";
+  };
   auto handleKey = [&](int key) {
     if (key == GLFW_KEY_ESCAPE) window.requestClose();
     else if (key == GLFW_KEY_H) std::printf("%s", kHotkeys);
-    else if ((key >= GLFW_KEY_1 && key < GLFW_KEY_1 + int(kBufferKeys.size())) || key == GLFW_KEY_M) {
-      const std::string source = key == GLFW_KEY_M ? "rsm" : kBufferKeys[size_t(key - GLFW_KEY_1)];
+    else if ((key >= GLFW_KEY_1 && key < GLFW_KEY_1 + int(kBufferKeys.size())) || key == GLFW_KEY_M ||
+             key == GLFW_KEY_C || key == GLFW_KEY_N) {
+      const std::string source = key == GLFW_KEY_M   ? "rsm"
+                                 : key == GLFW_KEY_C ? "compensation"
+                                 : key == GLFW_KEY_N ? "ssbc_samples"
+                                                     : kBufferKeys[size_t(key - GLFW_KEY_1)];
       setSetting("tonemap.source", source);
       const bool vplBuffer = source == "indirect" || source == "residual" || source == "rsm";
-      logInfo("showing ", source, vplBuffer ? indirectNote() : std::string());
+      const bool ssbcBuffer = source == "compensation" || source == "ssbc_samples";
+      logInfo("showing ", source, vplBuffer ? indirectNote() : std::string(), ssbcBuffer ? ssbcNote() : std::string());
+    } else if (key == GLFW_KEY_K || key == GLFW_KEY_J) {
+      const int n = std::clamp(settings.getInt("ssbc.iterations") + (key == GLFW_KEY_K ? 1 : -1), 0,
+                               int(builtinProperties().find("ssbc.iterations")->maxValue));
+      setSetting("ssbc.iterations", n);
+      logInfo("ssbc.iterations = ", n, ssbcNote());
     } else if (key == GLFW_KEY_T) {
       const auto& views = DisplayTransform::views();
       auto it = std::find(views.begin(), views.end(), settings.getEnum("tonemap.view"));
@@ -207,6 +230,20 @@ int viewCommand(int argc, char** argv) {
       }
       setSetting("vpl_gather.bound", next);
       logInfo("vpl_gather.bound = ", boundText(settings.getFloat("vpl_gather.bound")), indirectNote());
+    } else if (key == GLFW_KEY_G) {
+      const std::string next = settings.getEnum("vpl_gather.visibility") == "ism" ? "exact" : "ism";
+      setSetting("vpl_gather.visibility", next);
+      logInfo("vpl_gather.visibility = ", next, indirectNote());
+    } else if (key == GLFW_KEY_X) {
+      const PropertySpec& spec = *builtinProperties().find("ism.points_per_map");
+      const int n = settings.getInt("ism.points_per_map") * 2;
+      setSetting("ism.points_per_map", n > int(spec.maxValue) ? int(spec.minValue) : n);
+      logInfo("ism.points_per_map = ", settings.getInt("ism.points_per_map"),
+              hasPass("ism") ? std::string() : std::string(" (visibility is not ism: G switches to it)"));
+    } else if (key == GLFW_KEY_B) {
+      const std::string next = settings.getEnum("tonemap.source") == "ism_atlas" ? "ism_atlas_raw" : "ism_atlas";
+      setSetting("tonemap.source", next);
+      logInfo("showing ", next, hasPass("ism") ? std::string() : std::string(" (visibility is not ism: G switches to it)"));
     } else if (key == GLFW_KEY_P) {
       setSetting("vpl_overlay.show", !settings.getBool("vpl_overlay.show"));
       logInfo("vpl_overlay.show = ", settings.getBool("vpl_overlay.show") ? "true" : "false",

@@ -54,16 +54,19 @@ DEFAULT_TECHNIQUE = "direct + shadow maps"
 TECHNIQUES = {
     "direct": DEFAULT_TECHNIQUE,
     "vpl": "VPLs, exact shadow maps",
+    "ssbc": "VPLs + screen-space bias compensation",
 }
 COMPARISONS = [
     # name, our layers summed, reference depth, what it measures
     ("direct", ("direct", "emission"), "direct", "direct + seen emission vs reference direct"),
     ("full", ("combined",), "full", "combined vs reference full (all bounces)"),
     ("indirect", ("indirect",), "indirect", "indirect vs reference indirect (full - direct)"),
+    ("indirect+comp", ("indirect", "compensation"), "indirect",
+     "bounded indirect + bias compensation vs reference indirect"),
 ]
 NEEDED_LAYERS = ("combined", "direct", "emission", "normal", "depth")
 # Comparisons made only for frames that have all their layers (the others are made for every frame).
-OPTIONAL_COMPARISONS = {"indirect"}
+OPTIONAL_COMPARISONS = {"indirect", "indirect+comp"}
 CORNER_ANGLE_DEG = 45.0
 CORNER_RADIUS_PX = 2            # 5x5 neighbourhood
 CORNER_MAX_DISTANCE = 0.06      # x view depth: farther neighbours are occlusion boundaries, not corners

@@ -20,7 +20,7 @@ int groups(int n, int size) { return (n + size - 1) / size; }
 void IsmPass::registerSettings(PropertyRegistry& r) {
   r.addInt("ism.points_per_map", 4096, 1024, 16384, "points", "surface points splatted into each VPL's map");
   r.addInt("ism.tile_size", 32, 16, 128, "texels", "width and height of each VPL's paraboloid map (a power of two)");
-  r.addEnum("ism.splat", "raster", {"raster", "compute"},
+  r.addEnum("ism.splat", "compute", {"compute", "raster"},
             "how points reach the atlas: 1-pixel points with the depth test, or a compute shader with atomicMin");
   r.addBool("ism.pull_push", true, "fill the maps' holes by pull-push (off: the raw splat is looked up)");
   r.addFloat("ism.depth_bias", 1.5, 0.0, 64.0, "texels",

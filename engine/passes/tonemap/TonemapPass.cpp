@@ -11,13 +11,17 @@ namespace ml {
 
 namespace {
 // Matches ML_TONEMAP_* in tonemap.frag.
-enum Mode { kRadiance = 0, kNormal = 1, kDepth = 2, kLightDistance = 3, kArrayRadiance = 4 };
+enum Mode { kRadiance = 0, kNormal = 1, kDepth = 2, kLightDistance = 3, kArrayRadiance = 4, kHeatMap = 5, kAtlasDepth = 6 };
+// Samples per pixel shown as the top of the heat map's colour scale (ssbc_samples).
+constexpr float kHeatMapFullScale = 512.0f;
 
 Mode modeOf(const std::string& source) {
   if (source == "normal") return kNormal;
   if (source == "depth") return kDepth;
   if (source == "light_depth") return kLightDistance;
   if (source == "rsm") return kArrayRadiance;
+  if (source == "ssbc_samples") return kHeatMap;
+  if (source == "ism_atlas" || source == "ism_atlas_raw") return kAtlasDepth;
   return kRadiance;
 }
 }  // namespace
@@ -27,7 +31,7 @@ void TonemapPass::registerSettings(PropertyRegistry& r) {
             "OpenColorIO view on the sRGB display");
   r.addFloat("tonemap.exposure", 0.0, -20.0, 20.0, "EV", "exposure in stops applied before the view transform");
   r.addEnum("tonemap.source", "combined",
-            {"combined", "direct", "indirect", "residual", "emission", "albedo", "normal", "depth", "light_depth", "rsm"},
+            {"combined", "direct", "indirect", "residual", "emission", "albedo", "normal", "depth", "light_depth", "rsm", "compensation", "ssbc_samples", "ism_atlas", "ism_atlas_raw"},
             "which buffer is shown (the viewer's buffer hotkeys set this)");
 }
 
@@ -37,6 +41,10 @@ std::string TonemapPass::sourceResource(const std::string& source) {
   if (source == "indirect") return "vpl_gather.indirect";
   if (source == "residual") return "vpl_gather.residual";
   if (source == "rsm") return "rsm.flux";
+  if (source == "compensation") return "ssbc.compensation";
+  if (source == "ssbc_samples") return "ssbc.samples";
+  if (source == "ism_atlas") return "ism.atlas";
+  if (source == "ism_atlas_raw") return "ism.atlas_raw";
   if (source == "emission") return "gbuffer.emission";
   if (source == "albedo") return "gbuffer.albedo";
   if (source == "normal") return "gbuffer.normal";
@@ -103,6 +111,7 @@ void TonemapPass::execute(const FrameContext& c) {
   mProgram.set("uMode", int(effective));
   mProgram.set("uExposureScale", std::exp2(c.settings.getFloat("tonemap.exposure")));
   mProgram.set("uDepthScale", 1.0f / std::max(c.camera.farPlane, 1e-3f));
+  mProgram.set("uHeatScale", 1.0f / kHeatMapFullScale);
   gl::drawFullscreenTriangle();
 }
 
