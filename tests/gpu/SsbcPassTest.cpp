@@ -214,6 +214,20 @@ TEST_F(SsbcGpu, HardCasesStayFinite) {
     const LayeredImage img = renderLayers(renderer, makeCamera({0, 0.05f, 0.9f}, {0, 0.0f, -1}, {0, 1, 0}, 90.0f));
     for (const ImageLayer& l : img.layers) EXPECT_EQ(countNonFinite(l), 0u) << l.name;
   }
+  // Background pixels neither give nor receive: zero compensation where nothing was hit (the default camera
+  // sees past the box's open front).
+  {
+    Renderer renderer(scene, makeSettings(scene, {48, 48}, {"vpl_sample.count=64", "ssbc.iterations=2"}));
+    const LayeredImage img = renderLayers(renderer, scene.camera, {"compensation", "albedo"});
+    int background = 0;
+    for (int y = 0; y < 48; ++y)
+      for (int x = 0; x < 48; ++x) {
+        if (layer(img, "albedo").at(x, y, 3) != 0.0f) continue;
+        ++background;
+        EXPECT_EQ(layer(img, "compensation").at(x, y, 0), 0.0f) << x << "," << y;
+      }
+    EXPECT_GT(background, 0);
+  }
   // b = inf or no iterations: no ssbc pass at all.
   Renderer none(scene, makeSettings(scene, {16, 16}, {"vpl_gather.bound=inf", "ssbc.iterations=2"}));
   const auto names = none.passNames();
