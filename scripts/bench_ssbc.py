@@ -11,9 +11,12 @@ Reported for every frame:
 
   * the median GPU time of the `ssbc` pass (all its iterations together), of `vpl_gather` and of the frame (sum of
     the pass times), and ssbc / vpl_gather;
-  * what SSBC adds to the frame, two ways: `ssbc / (frame - ssbc)` from the frame itself (the other passes do the
-    same work with and without SSBC, so this is the increase without the frame-to-frame noise of a shared machine),
-    and the measured frame time over the iterations-0 frame of the same capture, minus 1;
+  * what SSBC adds to the frame, three ways: `ssbc / (frame - ssbc)` from the frame itself (the other passes do the
+    same work with and without SSBC); `ssbc / median(frame - ssbc)`, the median over all timed frames of the
+    capture (a steadier baseline: every one of them does that same work); and the measured frame time over the
+    iterations-0 frame of the same capture, minus 1 (it carries all the frame-to-frame noise);
+  * a noise gauge per capture: min, median and max of vpl_gather and of (frame - ssbc) over its timed frames, the
+    same work every time, so their spread is the machine's;
   * patches integrated per pixel in iteration 1 (`ssbc_samples` R: mean and max over the pixels that see a
     surface) and the fraction of those pixels whose screen window was capped at ssbc.max_radius (G = 1);
   * per VPL count and iteration count, the hierarchical `compensation` layer against the brute-force one (same
@@ -243,6 +246,16 @@ def measure(cfg, count, summary, folder):
                          "capped": float(capped.mean()), "passes": g})
             images[(integrator, n)] = (layer(folder, fr, "compensation")[covered],
                                        layer(folder, fr, "residual")[covered])
+    # Every timed frame of a capture does the same work outside `ssbc` (same VPLs, same gather): the median of
+    # (frame - ssbc) over them is a steadier baseline than one frame, and their spread gauges the machine's noise.
+    rest = [c["frame_ms"] - c["ssbc_ms"] for c in cost]
+    gathers = [c["gather_ms"] for c in cost]
+    rest_median = float(np.median(rest))
+    for c in cost:
+        c["added_median"] = 100.0 * c["ssbc_ms"] / rest_median
+    noise = {"count": count, "frames": len(cost), "gather_min": min(gathers), "gather_max": max(gathers),
+             "gather_median": float(np.median(gathers)), "rest_min": min(rest), "rest_max": max(rest),
+             "rest_median": rest_median}
     accuracy = []
     for n in cfg["iterations"]:
         (h, res_h), (b, res_b) = images[("hierarchical", n)], images[("brute", n)]
@@ -258,7 +271,7 @@ def measure(cfg, count, summary, folder):
             "time_ratio": cb["ssbc_ms"] / ch["ssbc_ms"], "samples_ratio": cb["samples_mean"] / ch["samples_mean"]
             if ch["samples_mean"] else float("nan"),
             "residual_same": bool(np.array_equal(res_h, res_b))})
-    return cost, accuracy, int(covered.sum()), covered.size
+    return cost, accuracy, noise, int(covered.sum()), covered.size
 
 
 # ------------------------------------------------------------------------------------------------------- output
@@ -278,11 +291,11 @@ def plot(cfg, cost, path: Path) -> bool:
             its = [c["iterations"] for c in rows]
             label = f"{integrator}, N = {count}"
             axes[0].plot(its, [c["ssbc_over_gather"] for c in rows], style, label=label, ms=5)
-            axes[1].plot(its, [c["added"] for c in rows], style, label=label, ms=5)
+            axes[1].plot(its, [c["added_median"] for c in rows], style, label=label, ms=5)
     axes[1].plot(list(COURSE), list(COURSE.values()), "kx", ms=9, label="course (GPU, 2012)")
     axes[1].axhline(GOAL[1], color="grey", ls=":", label=f"goal: ≤ +{GOAL[1]:g} % at {GOAL[0]} iterations")
     axes[0].set_ylabel("ssbc / vpl_gather (GPU time)")
-    axes[1].set_ylabel("frame time added: ssbc / (frame − ssbc), %")
+    axes[1].set_ylabel("frame time added: ssbc / median(frame − ssbc), %")
     for ax in axes:
         ax.set_xlabel("ssbc.iterations")
         ax.set_xticks([0] + list(cfg["iterations"]))
@@ -295,7 +308,7 @@ def plot(cfg, cost, path: Path) -> bool:
     return True
 
 
-def tables(cfg, cost, accuracy, covered):
+def tables(cfg, cost, accuracy, noise, covered):
     md = []
 
     def table(title, header, body, note=None):
@@ -310,17 +323,27 @@ def tables(cfg, cost, accuracy, covered):
     table(f"SSBC cost: cornell_spot {size[0]}×{size[1]}, b = {cfg['bound']:g}, exact visibility, "
           f"{cfg['bounces']} bounces",
           ["VPLs", "integrator", "iterations", "ssbc ms", "vpl_gather ms", "frame ms", "ssbc / gather",
-           "added: ssbc / (frame − ssbc)", "frame vs it 0", "samples/px mean", "max", "capped"],
+           "added: this frame", "added: capture median", "frame vs it 0", "samples/px mean", "max", "capped"],
           [[c["count"], c["integrator"], c["iterations"], fmt(c["ssbc_ms"], 0), fmt(c["gather_ms"], 0),
             fmt(c["frame_ms"], 0), fmt(c["ssbc_over_gather"], 3), fmt(c["added"], 1, "%"),
-            fmt(c["increase"], 1, "%") if c["iterations"] else "(base)", fmt(c["samples_mean"], 1),
-            fmt(c["samples_max"], 0), fmt(c["capped"], 4)] for c in cost],
+            fmt(c["added_median"], 1, "%"), fmt(c["increase"], 1, "%") if c["iterations"] else "(base)",
+            fmt(c["samples_mean"], 1), fmt(c["samples_max"], 0), fmt(c["capped"], 4)] for c in cost],
           f"GPU ms, {frames} per configuration after priming frames (warm-up 0), one capture per VPL count. "
-          "`added` uses the frame's own pass times (the other passes are the same work with or without SSBC); "
-          "`frame vs it 0` is the measured frame time over the capture's iterations-0 frame, minus 1 (it carries "
-          "the frame-to-frame noise of a shared machine, ±10 % on llvmpipe). Samples: `ssbc_samples` R, patches "
+          "What SSBC adds to the frame: `this frame` = ssbc / (frame − ssbc) from the frame's own pass times (the "
+          "other passes are the same work with or without SSBC); `capture median` = ssbc / the median of "
+          "(frame − ssbc) over the capture's timed frames (a steadier baseline); `frame vs it 0` = the measured "
+          "frame time over the capture's iterations-0 frame, minus 1 (it carries all the frame-to-frame noise). "
+          "Samples: `ssbc_samples` R, patches "
           f"integrated per pixel in iteration 1, over the {covered[0]} of {covered[1]} pixels that see a surface; "
           f"capped: fraction of them whose screen window hit ssbc.max_radius = {cfg['max_radius']} px.")
+    table("Noise gauge: the work outside `ssbc` is the same in every timed frame of a capture",
+          ["VPLs", "configurations", "vpl_gather ms: min", "median", "max", "max / min", "frame − ssbc ms: min",
+           "median", "max", "max / min"],
+          [[n["count"], n["frames"], fmt(n["gather_min"], 0), fmt(n["gather_median"], 0), fmt(n["gather_max"], 0),
+            fmt(n["gather_max"] / n["gather_min"], 2), fmt(n["rest_min"], 0), fmt(n["rest_median"], 0),
+            fmt(n["rest_max"], 0), fmt(n["rest_max"] / n["rest_min"], 2)] for n in noise],
+          "Same VPLs and the same gather in every frame: the spread is the machine's (load of other processes; "
+          "the renderer runs under `nice`), and bounds how far any single time above can be trusted.")
     passes = pass_names(cost)
     table("Per-pass GPU time (ms)",
           ["VPLs", "frame", "total"] + passes,
@@ -341,13 +364,14 @@ def tables(cfg, cost, accuracy, covered):
                       and c["iterations"] == n), None)
             if c is None:
                 continue
-            verdict = ("yes" if c["added"] <= GOAL[1] else "no") if n == GOAL[0] else "–"
-            rows.append([count, n, fmt(c["added"], 1, "%"), fmt(c["increase"], 1, "%"),
-                         fmt(c["ssbc_over_gather"], 3), f"+{COURSE[n]:g} %",
+            met = [a <= GOAL[1] for a in (c["added"], c["added_median"])]
+            verdict = ("yes" if all(met) else "no" if not any(met) else "borderline") if n == GOAL[0] else "–"
+            rows.append([count, n, fmt(c["added"], 1, "%"), fmt(c["added_median"], 1, "%"),
+                         fmt(c["increase"], 1, "%"), fmt(c["ssbc_over_gather"], 3), f"+{COURSE[n]:g} %",
                          f"≤ +{GOAL[1]:g} %" if n == GOAL[0] else "–", verdict])
     table("The issue's yardstick: hierarchical SSBC against the course",
-          ["VPLs", "iterations", "added (this frame)", "frame vs it 0", "ssbc / gather", "course", "goal",
-           "goal met (added)"], rows,
+          ["VPLs", "iterations", "added: this frame", "added: capture median", "frame vs it 0", "ssbc / gather",
+           "course", "goal", "goal met (both added)"], rows,
           "The course's figures are on a 2012 GPU with its own gather; on llvmpipe the frame's other passes weigh "
           "differently (ssbc / gather is the more portable ratio).")
     return md
@@ -392,14 +416,15 @@ def build(args, argv, cfg, exe: Path, tmp: Path):
     keep.mkdir()
     work = Path(tempfile.mkdtemp(prefix="bench_ssbc-"))
     t0 = time.monotonic()
-    cost, accuracy, gl, covered = [], [], {}, None
+    cost, accuracy, noise, gl, covered = [], [], [], {}, None
     try:
         for count in cfg["counts"]:
             name = f"bench_ssbc_n{count}"
             summary, folder = run_capture(exe, capture_script(cfg, cfg["size"], count), name, work, keep)
-            c, a, cov_n, cov_total = measure(cfg, count, summary, folder)
+            c, a, nz, cov_n, cov_total = measure(cfg, count, summary, folder)
             cost += c
             accuracy += a
+            noise.append(nz)
             covered = (cov_n, cov_total)
             gl = gl or summary.get("gl", {})
             if args.keep_exr:
@@ -415,11 +440,11 @@ def build(args, argv, cfg, exe: Path, tmp: Path):
     passes = pass_names(cost)
     write_csv(tmp / "ssbc_cost.csv",
               ["vpl_count", "integrator", "iterations", "ssbc_ms", "vpl_gather_ms", "gpu_total_ms",
-               "ssbc_over_gather", "added_percent", "increase_vs_it0_percent", "samples_mean", "samples_max",
-               "capped_fraction"] + [f"gpu_ms.{p}" for p in passes],
+               "ssbc_over_gather", "added_percent", "added_vs_capture_median_percent", "increase_vs_it0_percent",
+               "samples_mean", "samples_max", "capped_fraction"] + [f"gpu_ms.{p}" for p in passes],
               [[c["count"], "" if c["iterations"] == 0 else c["integrator"], c["iterations"], c["ssbc_ms"],
-                c["gather_ms"], c["frame_ms"], c["ssbc_over_gather"], c["added"], c["increase"], c["samples_mean"],
-                c["samples_max"], c["capped"]] + [c["passes"].get(p) for p in passes] for c in cost])
+                c["gather_ms"], c["frame_ms"], c["ssbc_over_gather"], c["added"], c["added_median"], c["increase"],
+                c["samples_mean"], c["samples_max"], c["capped"]] + [c["passes"].get(p) for p in passes] for c in cost])
     write_csv(tmp / "ssbc_accuracy.csv",
               ["vpl_count", "iterations", "rel_l2_hier_vs_brute", "energy_ratio_hier_vs_brute",
                "compensation_over_residual_hier", "compensation_over_residual_brute", "ssbc_time_brute_over_hier",
@@ -431,7 +456,7 @@ def build(args, argv, cfg, exe: Path, tmp: Path):
         print("warning: the residual differs between the hierarchical and brute frames (not the same VPLs?)",
               file=sys.stderr)
 
-    md = tables(cfg, cost, accuracy, covered)
+    md = tables(cfg, cost, accuracy, noise, covered)
     head = ["# Screen-space bias compensation: cost against the gather\n",
             "Made with one command, from the repository root:\n",
             "```sh\n" + " ".join(["build/venv/bin/python", "scripts/bench_ssbc.py"] + argv) + "\n```\n",

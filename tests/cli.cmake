@@ -27,3 +27,11 @@ add_test(NAME cli.BenchIndirectQuick
                  ${ML_VENV_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/bench_indirect.py --quick --size 24x24
                  --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/indirect-quick)
 set_tests_properties(cli.BenchIndirectQuick PROPERTIES LABELS cli TIMEOUT 120)
+
+# The SSBC benchmark (scripts/bench_ssbc.py) in its --quick mode: 32x32, few VPLs, one timed frame per
+# configuration (a few seconds); checks that the benchmark runs end to end, not its numbers. Same venv as above.
+add_test(NAME cli.BenchSsbcQuick
+         COMMAND sh -c "if [ ! -x \"$0\" ]; then echo \"cli.BenchSsbcQuick: no Python venv ($0); run scripts/test.sh or MANYLIGHTS_PYTHON=ON scripts/setup.sh with BUILD_DIR=${CMAKE_BINARY_DIR}\" >&2; exit 1; fi; exec \"$0\" \"$@\""
+                 ${ML_VENV_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/bench_ssbc.py --quick
+                 --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/ssbc-quick)
+set_tests_properties(cli.BenchSsbcQuick PROPERTIES LABELS cli TIMEOUT 60)
