@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -43,6 +44,7 @@ nlohmann::json runCapture(const CaptureScript& script, const Scene& scene, GlCon
                                         {"statistic", "median"}}},
                             {"frames", nlohmann::json::array()}};
   const bool terminal = stderrIsTerminal();
+  std::vector<std::string> passOrder;
   for (size_t j = 0; j < jobs.size(); ++j) {
     const CaptureJob& job = jobs[j];
     renderer.setSettings(settings[j]);
@@ -69,6 +71,8 @@ nlohmann::json runCapture(const CaptureScript& script, const Scene& scene, GlCon
     entry["gpu_total_ms"] = median.gpuTotalMs;
     entry["cpu_frame_ms"] = median.cpuMs;
     summary["frames"].push_back(entry);
+    for (const std::string& p : renderer.passNames())  // frames may run different passes (settings sweeps)
+      if (std::find(passOrder.begin(), passOrder.end(), p) == passOrder.end()) passOrder.push_back(p);
     if (getenv("MANYLIGHTS_NO_PROGRESS") == nullptr && logLevel() <= LogLevel::Info) {
       std::fprintf(stderr, "%s[%zu/%zu] %s  gpu %.2f ms%s", terminal ? "\r\033[K" : "", j + 1, jobs.size(),
                    job.outputStem.c_str(), median.gpuTotalMs, terminal && j + 1 < jobs.size() ? "" : "\n");
@@ -80,7 +84,8 @@ nlohmann::json runCapture(const CaptureScript& script, const Scene& scene, GlCon
   {
     const std::filesystem::path csv = outDir / "timings.csv";
     std::ofstream out(csv.string() + ".tmp");
-    std::vector<std::string> passNames = renderer.passNames();
+    // Every pass any frame ran, in the order they first ran; 0 where a frame did not run it.
+    const std::vector<std::string>& passNames = passOrder;
     out << "name,frame";
     for (const auto& a : script.sweep) out << "," << a.key;
     for (const auto& p : passNames) out << ",gpu_ms." << p;

@@ -12,9 +12,11 @@ Reported for every frame:
   * the median GPU time of the `ssbc` pass (all its iterations together), of `vpl_gather` and of the frame (sum of
     the pass times), and ssbc / vpl_gather;
   * what SSBC adds to the frame, three ways: `ssbc / (frame - ssbc)` from the frame itself (the other passes do the
-    same work with and without SSBC); `ssbc / median(frame - ssbc)`, the median over all timed frames of the
-    capture (a steadier baseline: every one of them does that same work); and the measured frame time over the
-    iterations-0 frame of the same capture, minus 1 (it carries all the frame-to-frame noise);
+    same work with and without SSBC; the main figure, and the one plotted: a whole frame that runs faster or slower
+    because the machine's load changed moves both parts together); `ssbc / median(frame - ssbc)`, the median over
+    all timed frames of the capture (every one of them does that same work: less sensitive to a fluctuation within
+    one frame, more to a drift over the run); and the measured frame time over the iterations-0 frame of the same
+    capture, minus 1 (it carries all the frame-to-frame noise);
   * a noise gauge per capture: min, median and max of vpl_gather and of (frame - ssbc) over its timed frames, the
     same work every time, so their spread is the machine's;
   * patches integrated per pixel in iteration 1 (`ssbc_samples` R: mean and max over the pixels that see a
@@ -291,11 +293,11 @@ def plot(cfg, cost, path: Path) -> bool:
             its = [c["iterations"] for c in rows]
             label = f"{integrator}, N = {count}"
             axes[0].plot(its, [c["ssbc_over_gather"] for c in rows], style, label=label, ms=5)
-            axes[1].plot(its, [c["added_median"] for c in rows], style, label=label, ms=5)
+            axes[1].plot(its, [c["added"] for c in rows], style, label=label, ms=5)
     axes[1].plot(list(COURSE), list(COURSE.values()), "kx", ms=9, label="course (GPU, 2012)")
     axes[1].axhline(GOAL[1], color="grey", ls=":", label=f"goal: ≤ +{GOAL[1]:g} % at {GOAL[0]} iterations")
     axes[0].set_ylabel("ssbc / vpl_gather (GPU time)")
-    axes[1].set_ylabel("frame time added: ssbc / median(frame − ssbc), %")
+    axes[1].set_ylabel("frame time added: ssbc / (frame − ssbc), %")
     for ax in axes:
         ax.set_xlabel("ssbc.iterations")
         ax.set_xticks([0] + list(cfg["iterations"]))
@@ -330,8 +332,9 @@ def tables(cfg, cost, accuracy, noise, covered):
             fmt(c["samples_mean"], 1), fmt(c["samples_max"], 0), fmt(c["capped"], 4)] for c in cost],
           f"GPU ms, {frames} per configuration after priming frames (warm-up 0), one capture per VPL count. "
           "What SSBC adds to the frame: `this frame` = ssbc / (frame − ssbc) from the frame's own pass times (the "
-          "other passes are the same work with or without SSBC); `capture median` = ssbc / the median of "
-          "(frame − ssbc) over the capture's timed frames (a steadier baseline); `frame vs it 0` = the measured "
+          "other passes are the same work with or without SSBC: the main figure, robust to the machine's load drifting "
+          "over the run); `capture median` = ssbc / the median of (frame − ssbc) over the capture's timed frames "
+          "(robust to a fluctuation within one frame, not to a drift); `frame vs it 0` = the measured "
           "frame time over the capture's iterations-0 frame, minus 1 (it carries all the frame-to-frame noise). "
           "Samples: `ssbc_samples` R, patches "
           f"integrated per pixel in iteration 1, over the {covered[0]} of {covered[1]} pixels that see a surface; "

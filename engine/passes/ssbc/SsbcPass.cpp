@@ -24,7 +24,7 @@ void SsbcPass::registerSettings(PropertyRegistry& r) {
            "screen-space bias compensation: times the residual operator T_r is applied (0 = off)");
   r.addEnum("ssbc.integrator", "hierarchical", {"hierarchical", "brute"},
             "hierarchical over a G-buffer pyramid, or every pixel within the bounding radius (the reference)");
-  r.addInt("ssbc.max_radius", 64, 1, 512, "pixels",
+  r.addInt("ssbc.max_radius", 128, 1, 512, "pixels",
            "cap on the bounding radius on screen; beyond it nothing is integrated (heat map channel G = 1)");
   r.addFloat("ssbc.refine_ratio", 0.25, 0.0, 10.0, "",
              "hierarchical: a smooth node is one patch when its radius < this × its distance from the receiver");
