@@ -84,6 +84,21 @@ void drawPoints(int count, float sizePixels) {
   glPointSize(1.0f);
 }
 
+void setColorWrite(bool on) {
+  const GLboolean v = on ? GL_TRUE : GL_FALSE;
+  glColorMask(v, v, v, v);
+}
+
+void setAdditiveBlend(bool on) {
+  if (!on) {
+    glDisable(GL_BLEND);
+    return;
+  }
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  glBlendFunc(GL_ONE, GL_ONE);
+}
+
 void setClipDistances(int count) {
   // Eight is the least GL 4.5 guarantees (GL_MAX_CLIP_DISTANCES); the passes use at most four.
   constexpr int kGuaranteedClipDistances = 8;

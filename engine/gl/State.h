@@ -25,6 +25,9 @@ void drawTriangles(const VertexArray& vao, int indexCount, size_t firstIndex = 0
 void drawTrianglesInstanced(const VertexArray& vao, int indexCount, size_t firstIndex, int instances);
 // `count` points without vertex attributes (the shader reads its data by gl_VertexID), `sizePixels` wide.
 void drawPoints(int count, float sizePixels);
+// Colour writes on/off (all attachments), and additive blending (src + dst) for accumulating splats.
+void setColorWrite(bool on);
+void setAdditiveBlend(bool on);
 // Enables gl_ClipDistance[0..count-1] (0 disables them all; resetState() does too).
 void setClipDistances(int count);
 // GL_MAX_TEXTURE_SIZE of the current context (texels).

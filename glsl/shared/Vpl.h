@@ -9,6 +9,7 @@
 // Shader storage binding points.
 #define ML_BINDING_VPLS 1
 #define ML_BINDING_VPL_WEIGHTS 2
+#define ML_BINDING_BOUNCE_POINTS 3  // vpl_sample's surface points (bounce_visibility = ism)
 // Most further-bounce reflective shadow maps (paraboloid, one per source VPL) per bounce.
 #define ML_MAX_BOUNCE_SOURCES 256
 // Faces of a VPL's exact shadow map: +Z (the normal) and the four side faces of the hemicube around it.

@@ -98,6 +98,9 @@ TEST_F(StabilityGpu, IndirectLightHardCases) {
   for (const std::string b : {"0", "1e-30", "1", "1e30", "3.4e38", "inf"})
     expectFinite(box, box.camera, "bound " + b, withSmall({"vpl_gather.bound=" + b}));
   expectFinite(box, box.camera, "one VPL, 4 bounces", withSmall({"vpl_sample.count=1", "vpl_sample.bounces=4"}));
+  expectFinite(box, box.camera, "imperfect bounce RSMs",
+               withSmall({"vpl_sample.bounces=4", "vpl_sample.bounce_visibility=ism", "vpl_sample.bounce_points=256",
+                          "vpl_gather.bound=inf"}));
   expectFinite(box, box.camera, "4 bounces, uniform, interleave 8",
                withSmall({"vpl_sample.bounces=4", "vpl_sample.strategy=uniform", "vpl_gather.interleave=8",
                           "vpl_gather.bound=inf"}));

@@ -433,11 +433,14 @@ TEST_F(VplPassesGpu, ExactVisibilityDoesNotShadowTheSphere) {
   EXPECT_LE(ratio, 1.0 + 1e-6);
 }
 
-TEST_F(VplPassesGpu, BounceVplsLieOnTheSceneAndCarryTheReflectedFlux) {
+class BounceVisibility : public VplPassesGpu, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(BounceVisibility, BounceVplsLieOnTheSceneAndCarryTheReflectedFlux) {
   const Scene scene = loadSceneFile(shippedScene("integrating_sphere.json"));
   const int count = 700;
   Renderer renderer(scene, makeSettings(scene, {32, 32}, {"vpl_sample.count=" + std::to_string(count),
-                                                          "vpl_sample.bounces=3", "vpl_gather.visibility=none"}));
+                                                          "vpl_sample.bounces=3", "vpl_gather.visibility=none",
+                                                          std::string("vpl_sample.bounce_visibility=") + GetParam()}));
   renderer.render(scene.camera, 0, 0.0);
   const std::vector<int> counts = manylight::vplCountsPerBounce(count, 3);
   const std::vector<gpu::VplGpu> vpls = readVpls(renderer, count);
@@ -452,11 +455,14 @@ TEST_F(VplPassesGpu, BounceVplsLieOnTheSceneAndCarryTheReflectedFlux) {
   }
   const double power = spotTotalPower(scene.lights[0]).x;
   for (int b = 1; b <= 3; ++b) {
-    std::printf("bounce %d: %d VPLs carry %.5f W, ρ^%d Φ = %.5f W\n", b, counts[size_t(b - 1)], flux[size_t(b)], b,
+    std::printf("bounce_visibility %s, bounce %d: %d VPLs carry %.5f W, ρ^%d Φ = %.5f W\n", GetParam(), b, counts[size_t(b - 1)], flux[size_t(b)], b,
                 std::pow(0.5, b) * power);
-    EXPECT_NEAR(flux[size_t(b)] / (std::pow(0.5, b) * power), 1.0, 0.01) << "bounce " << b;
+    // Imperfect RSMs keep the points within 10 % of each texel's nearest depth: a curved surface loses a little.
+    const double tolerance = std::string(GetParam()) == "ism" ? 0.02 : 0.01;
+    EXPECT_NEAR(flux[size_t(b)] / (std::pow(0.5, b) * power), 1.0, tolerance) << "bounce " << b;
   }
 }
+INSTANTIATE_TEST_SUITE_P(ExactAndIsm, BounceVisibility, ::testing::Values("exact", "ism"));
 
 }  // namespace
 }  // namespace ml::gputest

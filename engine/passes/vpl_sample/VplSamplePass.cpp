@@ -7,6 +7,7 @@
 #include "gl/State.h"
 #include "passes/common/GpuScene.h"
 #include "passes/common/ManyLightMath.h"
+#include "passes/ism/IsmPointSet.h"
 #include "shared/Bindings.h"
 #include "shared/Vpl.h"
 
@@ -44,6 +45,10 @@ void VplSamplePass::registerSettings(PropertyRegistry& r) {
   r.addInt("vpl_sample.bounce_sources", 64, 1, ML_MAX_BOUNCE_SOURCES, "VPLs",
            "VPLs of a bounce that render a paraboloid RSM to continue their paths into the next bounce");
   r.addInt("vpl_sample.bounce_resolution", 64, 16, 512, "texels", "width and height of each further-bounce RSM");
+  r.addEnum("vpl_sample.bounce_visibility", "exact", {"exact", "ism"},
+            "further-bounce RSMs rasterised from the triangles, or splatted from surface points (imperfect RSMs)");
+  r.addInt("vpl_sample.bounce_points", 8192, 256, 65536, "points",
+           "bounce_visibility = ism: surface points splatted into each further-bounce RSM");
 }
 
 VplSamplePass::VplSamplePass()
@@ -52,12 +57,16 @@ VplSamplePass::VplSamplePass()
       mSample({{gl::Stage::Compute, "passes/vpl_sample/sample.comp"}}, "", "vpl_sample sample"),
       mBounceRsm({{gl::Stage::Vertex, "passes/vpl_sample/bounce_rsm.vert"},
                   {gl::Stage::Fragment, "passes/vpl_sample/bounce_rsm.frag"}},
-                 "", "vpl_sample bounce RSM") {}
+                 "", "vpl_sample bounce RSM"),
+      mBouncePoints({{gl::Stage::Vertex, "passes/vpl_sample/bounce_points.vert"},
+                     {gl::Stage::Fragment, "passes/vpl_sample/bounce_points.frag"}},
+                    "", "vpl_sample imperfect bounce RSM") {}
 
 bool VplSamplePass::reloadShaders() {
   bool ok = mWeights.reload();
   ok = mPyramid.reload() && ok;
   ok = mSample.reload() && ok;
+  ok = mBouncePoints.reload() && ok;
   return mBounceRsm.reload() && ok;
 }
 
@@ -164,6 +173,87 @@ void VplSamplePass::renderBounceRsm(int sources, int previousFirst, int previous
   gl::memoryBarrierAll();
 }
 
+namespace {
+// Pass 1 of the imperfect RSM adds up points within this fraction of the nearest point's distance: wide enough
+// for one curved or grazing surface inside a texel (the sphere keeps 99.5 % of its bounce flux at 0.1, 66 % at
+// 0.02), narrow enough that a surface behind it does not count as seen.
+constexpr float kBouncePointDepthTolerance = 0.1f;
+}  // namespace
+
+void VplSamplePass::buildBouncePoints(const FrameContext& c, int pointsPerSource, int sources) {
+  if (mPointScene == &c.scene && mPointSlices == sources && mPointsPerSlice == pointsPerSource) return;
+  mPointScene = &c.scene;
+  mPointSlices = sources;
+  mPointsPerSlice = pointsPerSource;
+  const TriangleSoup soup = TriangleSoup::fromScene(c.scene);
+  // Per triangle: its material's albedo and geometric normal; the total area shared by each slice's points.
+  std::vector<glm::vec3> albedo, normal;
+  double area = 0.0;
+  for (const Mesh& mesh : c.scene.meshes) {
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+      const glm::vec3 &a = mesh.positions[mesh.indices[t]], &b = mesh.positions[mesh.indices[t + 1]],
+                      &cc = mesh.positions[mesh.indices[t + 2]];
+      const glm::vec3 cr = glm::cross(b - a, cc - a);
+      const float len = glm::length(cr);
+      area += 0.5 * double(len);
+      normal.push_back(len > 0.0f ? cr / len : glm::vec3(0.0f, 0.0f, 1.0f));
+      albedo.push_back(c.scene.materials[size_t(mesh.material)].albedo);
+    }
+  }
+  const IsmPointSet set = IsmPointSet::build(soup, pointsPerSource, sources, 0x5EEDu);
+  const std::vector<glm::vec4> positions = set.worldPositions(soup);
+  std::vector<glm::vec4> data;
+  data.reserve(positions.size() * 3);
+  const float share = float(area / double(pointsPerSource));
+  for (size_t i = 0; i < positions.size(); ++i) {
+    const uint32_t t = set.points()[i].triangle;
+    data.push_back(glm::vec4(glm::vec3(positions[i]), share));
+    data.push_back(glm::vec4(normal[t], 0.0f));
+    data.push_back(glm::vec4(albedo[t], 0.0f));
+  }
+  if (data.empty()) data.assign(3, glm::vec4(0.0f));
+  mPoints = gl::Buffer(data.size() * sizeof(glm::vec4), data.data(), "vpl_sample bounce points");
+}
+
+void VplSamplePass::splatBounceRsm(int sources, int previousFirst, int previousCount, float offset,
+                                   const FrameContext& c) {
+  const int points = c.settings.getInt("vpl_sample.bounce_points");
+  buildBouncePoints(c, points, mBounceLayers);
+  mVpls.bindStorage(ML_BINDING_VPLS);
+  mPoints.bindStorage(ML_BINDING_BOUNCE_POINTS);
+  mBouncePoints.use();
+  mBouncePoints.set("uResolution", mBounceResolution);
+  mBouncePoints.set("uFar", c.gpuScene.diameter());
+  mBouncePoints.set("uSourceScale", float(previousCount) / float(sources));
+  mBouncePoints.set("uDepthTolerance", kBouncePointDepthTolerance);
+  gl::setViewport(0, 0, mBounceResolution, mBounceResolution);
+  gl::setCull(gl::Cull::None);
+  for (int s = 0; s < mBounceLayers; ++s) {
+    const gl::Framebuffer& fb = mBounceFramebuffers[size_t(s)];
+    fb.bind();
+    // Clears obey the write masks: both on before clearing.
+    gl::setColorWrite(true);
+    gl::setDepth(gl::DepthTest::Less, true);
+    for (int a = 0; a < 3; ++a) gl::clearColor(fb, a, glm::vec4(0.0f));
+    gl::clearDepth(fb, 1.0f);
+    if (s >= sources) continue;
+    mBouncePoints.set("uSourceVpl", previousFirst + manylight::bounceSourceIndex(s, sources, previousCount, offset));
+    mBouncePoints.set("uFirstPoint", s * points);
+    // Nearest point per texel, then every point of that nearest surface added up.
+    mBouncePoints.set("uPass", 0);
+    gl::setColorWrite(false);
+    gl::setDepth(gl::DepthTest::Less, true);
+    gl::drawPoints(points, 1.0f);
+    mBouncePoints.set("uPass", 1);
+    gl::setColorWrite(true);
+    gl::setDepth(gl::DepthTest::LessEqual, false);
+    gl::setAdditiveBlend(true);
+    gl::drawPoints(points, 1.0f);
+    gl::setAdditiveBlend(false);
+  }
+  gl::memoryBarrierAll();
+}
+
 void VplSamplePass::execute(const FrameContext& c) {
   const int total = c.settings.getInt("vpl_sample.count");
   const int bounces = c.settings.getInt("vpl_sample.bounces");
@@ -178,7 +268,10 @@ void VplSamplePass::execute(const FrameContext& c) {
     if (counts[size_t(b)] == 0) continue;
     const int sources = std::min({c.settings.getInt("vpl_sample.bounce_sources"), previousCount, mBounceLayers});
     const float offset = manylight::bounceRandom(uint32_t(c.settings.getInt("vpl_sample.seed")), b + 1).sourceOffset;
-    renderBounceRsm(sources, previousFirst, previousCount, offset, c);
+    if (c.settings.getEnum("vpl_sample.bounce_visibility") == "ism")
+      splatBounceRsm(sources, previousFirst, previousCount, offset, c);
+    else
+      renderBounceRsm(sources, previousFirst, previousCount, offset, c);
     gl::resetState();
     sampleFrom(mBouncePosition, mBounceNormal, mBounceFlux, sources, counts[size_t(b)], first, b + 1, c);
   }

@@ -29,8 +29,14 @@ class VplSamplePass final : public Pass {
   void sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux, int layers,
                   int count, int first, int bounce, const FrameContext& c);
   void renderBounceRsm(int sources, int previousFirst, int previousCount, float offset, const FrameContext& c);
+  // bounce_visibility = ism: the same maps splatted from surface points (imperfect RSMs).
+  void splatBounceRsm(int sources, int previousFirst, int previousCount, float offset, const FrameContext& c);
+  void buildBouncePoints(const FrameContext& c, int pointsPerSource, int sources);
 
-  gl::Program mWeights, mPyramid, mSample, mBounceRsm;
+  gl::Program mWeights, mPyramid, mSample, mBounceRsm, mBouncePoints;
+  gl::Buffer mPoints;  // BouncePoint (bounce_points.vert), `sources` slices of `points` each
+  int mPointSlices = 0, mPointsPerSlice = 0;
+  const Scene* mPointScene = nullptr;
   gl::Buffer mVpls, mPyramids;
   gl::Texture mBouncePosition, mBounceNormal, mBounceFlux, mBounceDepth;
   std::vector<gl::Framebuffer> mBounceFramebuffers;

@@ -78,8 +78,17 @@ void main() {
     float wp = uWeights[weightIndex(layer, 0, t)];
     if (wp > 0.0) {
       ivec3 texel = ivec3(t, layer);
-      vpl.positionBounce = vec4(texelFetch(uPosition, texel, 0).xyz, float(uBounce));
-      vpl.normal = vec4(texelFetch(uNormal, texel, 0).xyz, 0.0);
+      // Imperfect RSMs accumulate several points per texel: the mean position and normal (w counts them; the
+      // triangle RSMs write w = 1 and unit normals).
+      vec4 p = texelFetch(uPosition, texel, 0);
+      vec3 nrm = texelFetch(uNormal, texel, 0).xyz;
+      // (Left bit-exact when w = 1, so the triangle path's VPLs do not move by an ulp.)
+      if (p.w != 1.0) {
+        p.xyz /= max(p.w, 1e-30);
+        nrm /= max(length(nrm), 1e-30);
+      }
+      vpl.positionBounce = vec4(p.xyz, float(uBounce));
+      vpl.normal = vec4(nrm, 0.0);
       vec3 flux = texelFetch(uFlux, texel, 0).rgb * (total / (float(uCount) * wp));
       int rsmSize = textureSize(uFlux, 0).x;
       vpl.flux = vec4(flux, float((layer * rsmSize + t.y) * rsmSize + t.x));
