@@ -49,6 +49,15 @@ void appendSplit(const Vertex& a, const Vertex& b, const Vertex& c, int n, std::
       if (j + 1 < n - i) indices.insert(indices.end(), {index(i, j + 1), index(i + 1, j + 1), index(i + 1, j)});
     }
 }
+// The interleaved layout the scene shaders read (GpuScene::k*Location).
+gl::VertexArray vertexArrayOf(const gl::Buffer& vertices, const gl::Buffer& indices, const std::string& label) {
+  gl::VertexArray vao(label);
+  vao.attribute(GpuScene::kPositionLocation, vertices, 3, sizeof(Vertex), offsetof(Vertex, position));
+  vao.attribute(GpuScene::kNormalLocation, vertices, 3, sizeof(Vertex), offsetof(Vertex, normal));
+  vao.attribute(GpuScene::kUvLocation, vertices, 2, sizeof(Vertex), offsetof(Vertex, uv));
+  vao.indices(indices);
+  return vao;
+}
 }  // namespace
 
 GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(scene.bounds()) {
@@ -56,12 +65,7 @@ GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(sc
   std::vector<uint32_t> indices;
   for (const Mesh& mesh : scene.meshes) {
     const uint32_t base = uint32_t(vertices.size());
-    for (size_t i = 0; i < mesh.positions.size(); ++i) {
-      const glm::vec3& p = mesh.positions[i];
-      const glm::vec3& n = mesh.normals[i];
-      const glm::vec2 uv = i < mesh.uvs.size() ? mesh.uvs[i] : glm::vec2(0.0f);
-      vertices.push_back({{p.x, p.y, p.z}, {n.x, n.y, n.z}, {uv.x, uv.y}});
-    }
+    for (size_t i = 0; i < mesh.positions.size(); ++i) vertices.push_back(vertexOf(mesh, uint32_t(i)));
     Draw d;
     d.firstIndex = int(indices.size());
     d.indexCount = int(mesh.indices.size());
@@ -94,19 +98,11 @@ GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(sc
                                "scene vertices (fine)");
     mFineIndices = gl::Buffer(std::max<size_t>(1, fineIndices.size()) * sizeof(uint32_t), fineIndices.data(),
                               "scene indices (fine)");
-    mFineVao = gl::VertexArray("scene (fine)");
-    mFineVao.attribute(kPositionLocation, mFineVertices, 3, sizeof(Vertex), offsetof(Vertex, position));
-    mFineVao.attribute(kNormalLocation, mFineVertices, 3, sizeof(Vertex), offsetof(Vertex, normal));
-    mFineVao.attribute(kUvLocation, mFineVertices, 2, sizeof(Vertex), offsetof(Vertex, uv));
-    mFineVao.indices(mFineIndices);
+    mFineVao = vertexArrayOf(mFineVertices, mFineIndices, "scene (fine)");
   }
   mVertices = gl::Buffer(vertices.size() * sizeof(Vertex), vertices.data(), "scene vertices");
   mIndices = gl::Buffer(indices.size() * sizeof(uint32_t), indices.data(), "scene indices");
-  mVao = gl::VertexArray("scene");
-  mVao.attribute(kPositionLocation, mVertices, 3, sizeof(Vertex), offsetof(Vertex, position));
-  mVao.attribute(kNormalLocation, mVertices, 3, sizeof(Vertex), offsetof(Vertex, normal));
-  mVao.attribute(kUvLocation, mVertices, 2, sizeof(Vertex), offsetof(Vertex, uv));
-  mVao.indices(mIndices);
+  mVao = vertexArrayOf(mVertices, mIndices, "scene");
 
   for (const Texture& t : scene.textures) {
     gl::Texture tex(t.srgb ? gl::Format::SRGB8_A8 : gl::Format::RGBA8, t.width, t.height, 0, gl::Filter::Linear,
@@ -118,28 +114,23 @@ GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(sc
   }
 }
 
-void GpuScene::drawWithMaterials(gl::Program& program) const {
-  for (const Draw& draw : mDraws) {
+void GpuScene::drawWithMaterials(const gl::VertexArray& vao, const std::vector<Draw>& draws,
+                                 gl::Program& program) const {
+  for (const Draw& draw : draws) {
     const Material& m = mMaterials[size_t(draw.material)];
     program.set("uAlbedo", m.albedo);
     program.set("uEmission", m.emission);
     const gl::Texture* tex = albedoTexture(draw.material);
     program.set("uHasAlbedoTexture", tex ? 1 : 0);
     if (tex) tex->bind(ML_UNIT_ALBEDO_TEXTURE);
-    gl::drawTriangles(mVao, draw.indexCount, size_t(draw.firstIndex));
+    gl::drawTriangles(vao, draw.indexCount, size_t(draw.firstIndex));
   }
 }
 
+void GpuScene::drawWithMaterials(gl::Program& program) const { drawWithMaterials(mVao, mDraws, program); }
+
 void GpuScene::drawFineWithMaterials(gl::Program& program) const {
-  for (const Draw& draw : mFineDraws) {
-    const Material& m = mMaterials[size_t(draw.material)];
-    program.set("uAlbedo", m.albedo);
-    program.set("uEmission", m.emission);
-    const gl::Texture* tex = albedoTexture(draw.material);
-    program.set("uHasAlbedoTexture", tex ? 1 : 0);
-    if (tex) tex->bind(ML_UNIT_ALBEDO_TEXTURE);
-    gl::drawTriangles(mFineVao, draw.indexCount, size_t(draw.firstIndex));
-  }
+  drawWithMaterials(mFineVao, mFineDraws, program);
 }
 
 void GpuScene::drawInstanced(int instances) const {

@@ -47,6 +47,8 @@ class GpuScene {
   static constexpr unsigned kUvLocation = 2;
 
  private:
+  void drawWithMaterials(const gl::VertexArray& vao, const std::vector<Draw>& draws, gl::Program& program) const;
+
   gl::Buffer mVertices, mIndices;
   gl::VertexArray mVao;
   std::vector<Draw> mDraws;

@@ -5,6 +5,7 @@
 // shadow frustum (SpotLightFrames.h), which contains the whole cone. Writes rsm.position, rsm.normal, rsm.flux.
 #include "gl/Program.h"
 #include "passes/Pass.h"
+#include "passes/common/RsmTargets.h"
 
 namespace ml {
 
@@ -21,11 +22,8 @@ class RsmPass final : public Pass {
 
  private:
   gl::Program mProgram;
-  gl::Texture mPosition, mNormal, mFlux, mDepth;
-  std::vector<gl::Framebuffer> mFramebuffers;
+  RsmTargets mTargets;
   gl::Buffer mLights;
-  int mResolution = 0;
-  int mLayers = 0;
 };
 
 }  // namespace ml

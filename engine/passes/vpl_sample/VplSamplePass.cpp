@@ -81,29 +81,9 @@ void VplSamplePass::setup(const FrameContext& c) {
                                  bounces > 1 ? pyramidFloats(pyramidSizeFor(bounceResolution), bounceLayers) : 0);
   if (mPyramids.size() < floats * sizeof(float))
     mPyramids = gl::Buffer(floats * sizeof(float), nullptr, "vpl_sample weight pyramids");
-  if (bounceResolution != mBounceResolution || bounceLayers != mBounceLayers) {
-    mBounceResolution = bounceResolution;
-    mBounceLayers = bounceLayers;
-    auto make = [&](gl::Format f, const char* label) {
-      return gl::Texture(f, bounceResolution, bounceResolution, bounceLayers, gl::Filter::Nearest, label);
-    };
-    mBouncePosition = make(gl::Format::RGBA32F, "vpl_sample.bounce_position");
-    mBounceNormal = make(gl::Format::RGBA32F, "vpl_sample.bounce_normal");
-    mBounceFlux = make(gl::Format::RGBA32F, "vpl_sample.bounce_flux");
-    mBounceDepth = make(gl::Format::Depth32F, "vpl_sample.bounce_zbuffer");
-    mBounceFramebuffers.clear();
-    for (int i = 0; i < bounceLayers; ++i) {
-      gl::Framebuffer fb("vpl_sample bounce layer " + std::to_string(i));
-      fb.attach(mBouncePosition, 0, i);
-      fb.attach(mBounceNormal, 1, i);
-      fb.attach(mBounceFlux, 2, i);
-      fb.attachDepth(mBounceDepth, i);
-      fb.finish(3, "vpl_sample bounce RSM");
-      mBounceFramebuffers.push_back(std::move(fb));
-    }
-  }
+  mBounce.resize(bounceResolution, bounceLayers, "vpl_sample.bounce");
   c.resources.putBuffer("vpl_sample.vpls", &mVpls);
-  c.resources.put("vpl_sample.bounce_flux", &mBounceFlux);
+  c.resources.put("vpl_sample.bounce_flux", &mBounce.flux());
 }
 
 void VplSamplePass::sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux,
@@ -153,18 +133,14 @@ void VplSamplePass::renderBounceRsm(int sources, int previousFirst, int previous
                                     const FrameContext& c) {
   mVpls.bindStorage(ML_BINDING_VPLS);
   mBounceRsm.use();
-  mBounceRsm.set("uResolution", mBounceResolution);
+  mBounceRsm.set("uResolution", mBounce.resolution());
   mBounceRsm.set("uFar", c.gpuScene.diameter());
   mBounceRsm.set("uSourceScale", float(previousCount) / float(sources));
-  gl::setViewport(0, 0, mBounceResolution, mBounceResolution);
-  gl::setDepth(gl::DepthTest::Less, true);
+  gl::setViewport(0, 0, mBounce.resolution(), mBounce.resolution());
   gl::setCull(gl::Cull::None);
   gl::setClipDistances(1);
-  for (int s = 0; s < mBounceLayers; ++s) {
-    const gl::Framebuffer& fb = mBounceFramebuffers[size_t(s)];
-    fb.bind();
-    for (int a = 0; a < 3; ++a) gl::clearColor(fb, a, glm::vec4(0.0f));
-    gl::clearDepth(fb, 1.0f);
+  for (int s = 0; s < mBounce.layers(); ++s) {
+    mBounce.bindAndClear(s);  // leaves the depth test on (Less) with writes
     if (s >= sources) continue;
     mBounceRsm.set("uSourceVpl", previousFirst + manylight::bounceSourceIndex(s, sources, previousCount, offset));
     c.gpuScene.drawFineWithMaterials(mBounceRsm);
@@ -218,24 +194,18 @@ void VplSamplePass::buildBouncePoints(const FrameContext& c, int pointsPerSource
 void VplSamplePass::splatBounceRsm(int sources, int previousFirst, int previousCount, float offset,
                                    const FrameContext& c) {
   const int points = c.settings.getInt("vpl_sample.bounce_points");
-  buildBouncePoints(c, points, mBounceLayers);
+  buildBouncePoints(c, points, mBounce.layers());
   mVpls.bindStorage(ML_BINDING_VPLS);
   mPoints.bindStorage(ML_BINDING_BOUNCE_POINTS);
   mBouncePoints.use();
-  mBouncePoints.set("uResolution", mBounceResolution);
+  mBouncePoints.set("uResolution", mBounce.resolution());
   mBouncePoints.set("uFar", c.gpuScene.diameter());
   mBouncePoints.set("uSourceScale", float(previousCount) / float(sources));
   mBouncePoints.set("uDepthTolerance", kBouncePointDepthTolerance);
-  gl::setViewport(0, 0, mBounceResolution, mBounceResolution);
+  gl::setViewport(0, 0, mBounce.resolution(), mBounce.resolution());
   gl::setCull(gl::Cull::None);
-  for (int s = 0; s < mBounceLayers; ++s) {
-    const gl::Framebuffer& fb = mBounceFramebuffers[size_t(s)];
-    fb.bind();
-    // Clears obey the write masks: both on before clearing.
-    gl::setColorWrite(true);
-    gl::setDepth(gl::DepthTest::Less, true);
-    for (int a = 0; a < 3; ++a) gl::clearColor(fb, a, glm::vec4(0.0f));
-    gl::clearDepth(fb, 1.0f);
+  for (int s = 0; s < mBounce.layers(); ++s) {
+    mBounce.bindAndClear(s);
     if (s >= sources) continue;
     mBouncePoints.set("uSourceVpl", previousFirst + manylight::bounceSourceIndex(s, sources, previousCount, offset));
     mBouncePoints.set("uFirstPoint", s * points);
@@ -266,14 +236,14 @@ void VplSamplePass::execute(const FrameContext& c) {
     const int previousFirst = first, previousCount = counts[size_t(b - 1)];
     first += previousCount;
     if (counts[size_t(b)] == 0) continue;
-    const int sources = std::min({c.settings.getInt("vpl_sample.bounce_sources"), previousCount, mBounceLayers});
+    const int sources = std::min({c.settings.getInt("vpl_sample.bounce_sources"), previousCount, mBounce.layers()});
     const float offset = manylight::bounceRandom(uint32_t(c.settings.getInt("vpl_sample.seed")), b + 1).sourceOffset;
     if (c.settings.getEnum("vpl_sample.bounce_visibility") == "ism")
       splatBounceRsm(sources, previousFirst, previousCount, offset, c);
     else
       renderBounceRsm(sources, previousFirst, previousCount, offset, c);
     gl::resetState();
-    sampleFrom(mBouncePosition, mBounceNormal, mBounceFlux, sources, counts[size_t(b)], first, b + 1, c);
+    sampleFrom(mBounce.position(), mBounce.normal(), mBounce.flux(), sources, counts[size_t(b)], first, b + 1, c);
   }
 }
 

@@ -6,6 +6,7 @@
 // Reads rsm.*; writes the buffer vpl_sample.vpls (VplGpu, vpl_sample.count of them, bounce by bounce).
 #include "gl/Program.h"
 #include "passes/Pass.h"
+#include "passes/common/RsmTargets.h"
 
 namespace ml {
 
@@ -21,7 +22,7 @@ class VplSamplePass final : public Pass {
   bool reloadShaders() override;
 
   // The paraboloid RSMs of the last bounce rendered (for tests and the viewer); empty layers when bounces = 1.
-  const gl::Texture& bounceFlux() const { return mBounceFlux; }
+  const gl::Texture& bounceFlux() const { return mBounce.flux(); }
 
  private:
   // Builds the weight pyramids of `layers` layers of the RSM in (position, normal, flux) and writes `count`
@@ -38,9 +39,7 @@ class VplSamplePass final : public Pass {
   int mPointSlices = 0, mPointsPerSlice = 0;
   const Scene* mPointScene = nullptr;
   gl::Buffer mVpls, mPyramids;
-  gl::Texture mBouncePosition, mBounceNormal, mBounceFlux, mBounceDepth;
-  std::vector<gl::Framebuffer> mBounceFramebuffers;
-  int mBounceResolution = 0, mBounceLayers = 0;
+  RsmTargets mBounce;
 };
 
 }  // namespace ml
