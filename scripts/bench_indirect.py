@@ -38,13 +38,10 @@ Exit status: 0 success, 1 runtime failure (the renderer or a library failed), 2 
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import json
 import math
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
@@ -54,6 +51,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import metrics  # noqa: E402
+from benchlib import BadInput, Failure, fmt, layer, parse_size, run_capture, run_guarded, write_csv  # noqa: E402
+from benchlib import pass_names as _pass_names  # noqa: E402
 import report  # noqa: E402  (corner mask, FLIP with its error map, tables)
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -89,25 +88,12 @@ QUICK = {
 }
 
 
-class BadInput(Exception):
-    """Bad input: one line, exit status 2."""
-
-
-class Failure(Exception):
-    """Runtime failure: exit status 1."""
-
-
 # ------------------------------------------------------------------------------------------------------ helpers
 
-def parse_size(text: str):
-    parts = text.lower().split("x")
-    try:
-        w, h = (int(p) for p in parts)
-    except ValueError:
-        raise BadInput(f"command line: --size: expected WxH (e.g. 256x256), got {text!r}")
-    if not (1 <= w <= 16384 and 1 <= h <= 16384):
-        raise BadInput(f"command line: --size: {text}: width and height must be in [1, 16384]")
-    return w, h
+def pass_names(rows) -> list:
+    """The passes timed in rows, in frame order (PASSES) and then any others in the order they appear."""
+    return _pass_names(rows, PASSES)
+
 
 
 def bound_tag(b) -> str:
@@ -125,46 +111,8 @@ def load_scene(path: Path) -> dict:
         raise BadInput(f"{path}: cannot read the scene: {e}")
 
 
-def run_capture(exe: Path, script: dict, name: str, work: Path, keep: Path) -> tuple[dict, Path]:
-    """Writes the capture script, runs `manylights capture` on it; returns (capture.json, folder of the images)."""
-    cap_file = work / f"{name}.json"
-    cap_file.write_text(json.dumps(script, indent=2) + "\n")
-    out = work / name
-    cmd = ["nice", "-n", "10", str(exe), "capture", str(cap_file), "-o", str(out)]
-    if shutil.which("nice") is None:
-        cmd = cmd[3:]
-    print("+ " + " ".join(cmd), file=sys.stderr)
-    t0 = time.monotonic()
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if p.returncode == 2:
-        lines = [l for l in p.stderr.strip().splitlines() if l.strip()]
-        msg = lines[-1] if lines else f"{cap_file}: rejected by manylights capture"
-        raise BadInput(msg[len("error: "):] if msg.startswith("error: ") else msg)
-    sys.stderr.write(p.stderr)
-    if p.returncode != 0:
-        raise Failure(f"manylights capture ({name}) failed with exit status {p.returncode}")
-    print(f"  ({name}: {time.monotonic() - t0:.0f} s wall)", file=sys.stderr)
-    summary = json.loads((out / "capture.json").read_text())
-    # Keep the script (with the scene path as written) and the capture's own records.
-    kept = keep / name
-    kept.mkdir(parents=True)
-    shutil.copy(cap_file, keep / f"{name}.json")
-    for f in ("capture.json", "timings.csv"):
-        if (out / f).is_file():
-            shutil.copy(out / f, kept / f)
-    return summary, out
-
-
 def frames_by_name(summary: dict) -> dict:
     return {fr["frame"]: fr for fr in summary["frames"]}
-
-
-def layer(folder: Path, frame: dict, name: str) -> np.ndarray:
-    f = folder / frame["files"]["exr"]
-    try:
-        return metrics.read_exr_layer(f, name).astype(np.float64)
-    except (OSError, KeyError) as e:
-        raise Failure(f"{f}: {e}")
 
 
 def image_errors(test: np.ndarray, ref: np.ndarray) -> dict:
@@ -205,29 +153,6 @@ def sphere_parameters(scene: dict, path: Path) -> dict:
 def analytic_irradiance(p: dict, k: int) -> float:
     rho, R, phi = p["rho"], p["R"], p["Phi"]
     return rho * phi / (4 * math.pi * R * R) * (1 - rho ** k) / (1 - rho)
-
-
-def pass_names(rows) -> list:
-    """The passes timed in rows, in frame order (PASSES) and then any others in the order they appear."""
-    seen = [p for r in rows for p in r["passes"]]
-    return [p for p in PASSES if p in seen] + [p for p in dict.fromkeys(seen) if p not in PASSES]
-
-
-def fmt(v, digits=3, kind="f"):
-    if v is None or (isinstance(v, float) and (math.isnan(v))):
-        return "–"
-    if kind == "e":
-        return f"{v:.2e}"
-    return f"{v:.{digits}f}"
-
-
-def write_csv(path: Path, header, rows):
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for r in rows:
-        w.writerow(["" if v is None else (f"{v:.6g}" if isinstance(v, float) else v) for v in r])
-    path.write_text(buf.getvalue())
 
 
 # ------------------------------------------------------------------------------------------------ the captures
@@ -561,16 +486,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="tiny images, few VPLs, one timed frame (smoke test)")
     ap.add_argument("--keep-exr", action="store_true", help="keep the EXRs in DIR/captures/<capture>/")
     args = ap.parse_args(argv)
-    try:
-        out = run(args, argv)
-    except BadInput as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    except Failure as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 1
-    print(f"wrote {out / 'bench_indirect.md'}", file=sys.stderr)
-    return 0
+    return run_guarded(run, args, argv, "bench_indirect.md")
 
 
 if __name__ == "__main__":

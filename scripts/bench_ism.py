@@ -30,9 +30,7 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
@@ -42,6 +40,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import metrics  # noqa: E402
+from benchlib import BadInput, Failure, run_capture  # noqa: E402
 import report  # noqa: E402  (flip_eval)
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -52,39 +51,6 @@ FULL = {"size": (128, 128), "counts": [256, 1024, 4096], "points": [1024, 4096, 
         "splat_count": 1024}
 QUICK = {"size": (24, 24), "counts": [64], "points": [1024, 4096],
          "exact_max_count": {"cornell_spot": 64, "cornell_dense": 0}, "warmup": 0, "frames": 1, "splat_count": 64}
-
-
-class BadInput(Exception):
-    """Bad input: one line, exit status 2."""
-
-
-class Failure(Exception):
-    """Runtime failure: exit status 1."""
-
-
-def run_capture(exe: Path, script: dict, name: str, work: Path, keep: Path) -> tuple[dict, Path]:
-    cap_file = work / f"{name}.json"
-    cap_file.write_text(json.dumps(script, indent=2) + "\n")
-    out = work / name
-    cmd = ["nice", "-n", "10", str(exe), "capture", str(cap_file), "-o", str(out)]
-    if shutil.which("nice") is None:
-        cmd = cmd[3:]
-    print("+ " + " ".join(cmd), file=sys.stderr)
-    t0 = time.monotonic()
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if p.returncode == 2:
-        raise BadInput(p.stderr.strip().splitlines()[-1] if p.stderr.strip() else f"{cap_file}: rejected")
-    if p.returncode != 0:
-        sys.stderr.write(p.stderr)
-        raise Failure(f"manylights capture ({name}) failed with exit status {p.returncode}")
-    print(f"  ({name}: {time.monotonic() - t0:.0f} s wall)", file=sys.stderr)
-    summary = json.loads((out / "capture.json").read_text())
-    (keep / name).mkdir(parents=True)
-    shutil.copy(cap_file, keep / f"{name}.json")
-    for f in ("capture.json", "timings.csv"):
-        if (out / f).is_file():
-            shutil.copy(out / f, keep / name / f)
-    return summary, out
 
 
 def exr_layer(folder: Path, frame: dict, name: str) -> np.ndarray:

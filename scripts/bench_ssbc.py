@@ -54,13 +54,8 @@ Exit status: 0 success, 1 runtime failure (the renderer or a library failed), 2 
 from __future__ import annotations
 
 import argparse
-import csv
-import io
-import json
-import math
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
@@ -70,6 +65,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import metrics  # noqa: E402
+from benchlib import BadInput, Failure, fmt, layer, parse_size, run_capture, run_guarded, write_csv  # noqa: E402
+from benchlib import pass_names as _pass_names  # noqa: E402
 import report  # noqa: E402  (tables)
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -105,89 +102,12 @@ QUICK = {
 }
 
 
-class BadInput(Exception):
-    """Bad input: one line, exit status 2."""
-
-
-class Failure(Exception):
-    """Runtime failure: exit status 1."""
-
-
 # ------------------------------------------------------------------------------------------------------ helpers
 
-def parse_size(text: str):
-    parts = text.lower().split("x")
-    try:
-        w, h = (int(p) for p in parts)
-    except ValueError:
-        raise BadInput(f"command line: --size: expected WxH (e.g. 256x256), got {text!r}")
-    if not (1 <= w <= 16384 and 1 <= h <= 16384):
-        raise BadInput(f"command line: --size: {text}: width and height must be in [1, 16384]")
-    return w, h
-
-
-def run_capture(exe: Path, script: dict, name: str, work: Path, keep: Path) -> tuple[dict, Path]:
-    """Writes the capture script, runs `manylights capture` on it; returns (capture.json, folder of the images)."""
-    cap_file = work / f"{name}.json"
-    cap_file.write_text(json.dumps(script, indent=2) + "\n")
-    out = work / name
-    cmd = ["nice", "-n", "10", str(exe), "capture", str(cap_file), "-o", str(out)]
-    if shutil.which("nice") is None:
-        cmd = cmd[3:]
-    print("+ " + " ".join(cmd), file=sys.stderr)
-    t0 = time.monotonic()
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if p.returncode == 2:
-        lines = [l for l in p.stderr.strip().splitlines() if l.strip()]
-        msg = lines[-1] if lines else f"{cap_file}: rejected by manylights capture"
-        raise BadInput(msg[len("error: "):] if msg.startswith("error: ") else msg)
-    sys.stderr.write(p.stderr)
-    if p.returncode != 0:
-        raise Failure(f"manylights capture ({name}) failed with exit status {p.returncode}")
-    print(f"  ({name}: {time.monotonic() - t0:.0f} s wall)", file=sys.stderr)
-    try:
-        summary = json.loads((out / "capture.json").read_text())
-    except (OSError, ValueError) as e:
-        raise Failure(f"{out / 'capture.json'}: {e}")
-    kept = keep / name
-    kept.mkdir(parents=True)
-    shutil.copy(cap_file, keep / f"{name}.json")
-    for f in ("capture.json", "timings.csv"):
-        if (out / f).is_file():
-            shutil.copy(out / f, kept / f)
-    return summary, out
-
-
-def layer(folder: Path, frame: dict, name: str) -> np.ndarray:
-    f = folder / frame["files"]["exr"]
-    try:
-        return metrics.read_exr_layer(f, name).astype(np.float64)
-    except (OSError, KeyError) as e:
-        raise Failure(f"{f}: {e}")
-
-
 def pass_names(rows) -> list:
-    seen = [p for r in rows for p in r["passes"]]
-    return [p for p in PASSES if p in seen] + [p for p in dict.fromkeys(seen) if p not in PASSES]
+    """The passes timed in rows, in frame order (PASSES) and then any others in the order they appear."""
+    return _pass_names(rows, PASSES)
 
-
-def fmt(v, digits=3, kind="f"):
-    if v is None or (isinstance(v, float) and math.isnan(v)):
-        return "–"
-    if kind == "e":
-        return f"{v:.2e}"
-    if kind == "%":
-        return f"{v:+.{digits}f} %"
-    return f"{v:.{digits}f}"
-
-
-def write_csv(path: Path, header, rows):
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for r in rows:
-        w.writerow(["" if v is None else (f"{v:.6g}" if isinstance(v, float) else v) for v in r])
-    path.write_text(buf.getvalue())
 
 
 def frame_name(integrator: str, iterations: int) -> str:
@@ -488,16 +408,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="tiny images, few VPLs, one timed frame (smoke test)")
     ap.add_argument("--keep-exr", action="store_true", help="keep the EXRs in DIR/captures/<capture>/")
     args = ap.parse_args(argv)
-    try:
-        out = run(args, argv)
-    except BadInput as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    except Failure as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 1
-    print(f"wrote {out / 'bench_ssbc.md'}", file=sys.stderr)
-    return 0
+    return run_guarded(run, args, argv, "bench_ssbc.md")
 
 
 if __name__ == "__main__":

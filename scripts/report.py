@@ -46,6 +46,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import metrics  # noqa: E402
+from benchlib import BadInput, Failure, run_guarded  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TECHNIQUE = "direct + shadow maps"
@@ -70,14 +71,6 @@ OPTIONAL_COMPARISONS = {"indirect", "indirect+comp"}
 CORNER_ANGLE_DEG = 45.0
 CORNER_RADIUS_PX = 2            # 5x5 neighbourhood
 CORNER_MAX_DISTANCE = 0.06      # x view depth: farther neighbours are occlusion boundaries, not corners
-
-
-class BadInput(Exception):
-    """Bad input: one line, exit status 2."""
-
-
-class Failure(Exception):
-    """Runtime failure: exit status 1."""
 
 
 # ------------------------------------------------------------------------------------------------------------ input
@@ -629,16 +622,7 @@ def main(argv=None):
     ap.add_argument("--exe", default=str(ROOT / "build" / "app" / "manylights"))
     ap.add_argument("--keep-exr", action="store_true", help="keep the capture's EXRs in DIR/capture")
     args = ap.parse_args(argv)
-    try:
-        out = run(args, argv)
-    except BadInput as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    except Failure as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 1
-    print(f"wrote {out / 'report.md'}", file=sys.stderr)
-    return 0
+    return run_guarded(run, args, argv, "report.md")
 
 
 if __name__ == "__main__":
