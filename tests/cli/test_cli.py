@@ -68,6 +68,13 @@ class BadInput(unittest.TestCase):
                 (["render", scene, "-o", os.path.join(tmp, "x.jpg")], "x.jpg"),
                 (["render", os.path.join(tmp, "missing.json"), "-o", out], "missing.json"),
                 (["render", scene, "-o", out, "--layers", "combined,bogus"], "bogus"),
+                (["render", scene, "-o", out, "--set", "vpl_sample.count=0"], "vpl_sample.count"),
+                (["render", scene, "-o", out, "--set", "vpl_sample.count=1000000000"], "vpl_sample.count"),
+                (["render", scene, "-o", out, "--set", "vpl_gather.bound=-1"], "vpl_gather.bound"),
+                (["render", scene, "-o", out, "--set", "vpl_gather.bound=infinity"], "vpl_gather.bound"),
+                (["render", scene, "-o", out, "--set", "ssbc.iterations=5"], "ssbc.iterations"),
+                (["render", scene, "-o", out, "--size", "16x16", "--set", "vpl_sample.count=16384",
+                  "--set", "shadow_exact.resolution=512"], "shadow_exact.resolution"),
                 (["frobnicate"], "frobnicate"),
             ]
             for args, fragment in cases:

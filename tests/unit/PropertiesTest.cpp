@@ -2,6 +2,7 @@
 // render keys), merging and toJson. Errors are InputErrors naming the source file and JSON path.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "core/Error.h"
@@ -264,6 +265,23 @@ TEST(BuiltinProperties, DefaultsAreValid) {
   const auto* view = r.find("tonemap.view");
   ASSERT_NE(view, nullptr);
   EXPECT_NE(std::find(view->choices.begin(), view->choices.end(), "ACES SDR"), view->choices.end());
+}
+
+TEST(Settings, InfinityOnlyWhereTheRangeReachesIt) {
+  // vpl_gather.bound's range is [0, inf]: "inf" from JSON (a string: JSON has no infinity) and from --set.
+  Settings s(builtinProperties());
+  s.set("vpl_gather.bound", json("inf"));
+  EXPECT_TRUE(std::isinf(s.getFloat("vpl_gather.bound")));
+  EXPECT_EQ(s.toJson()["vpl_gather.bound"], json("inf"));
+  s.setFromString("vpl_gather.bound=2.5");
+  EXPECT_FLOAT_EQ(s.getFloat("vpl_gather.bound"), 2.5f);
+  s.setFromString("vpl_gather.bound=inf");
+  EXPECT_TRUE(std::isinf(s.getFloat("vpl_gather.bound")));
+  const InputError other = expectInputError([&] { s.set("vpl_gather.bound", json("infinity"), "f.json", "/b"); });
+  EXPECT_NE(std::string(other.what()).find("expected a number or \"inf\""), std::string::npos) << other.what();
+  // A float with a finite range takes no "inf".
+  expectInputError([&] { s.setFromString("direct.shadow_bias=inf"); });
+  expectInputError([&] { s.set("direct.shadow_bias", json("inf")); });
 }
 
 }  // namespace

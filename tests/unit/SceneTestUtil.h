@@ -9,26 +9,15 @@
 #include <string>
 
 #include "core/Properties.h"
+#include "render/BuiltinProperties.h"
 #include "scene/Scene.h"
 #include "TestSupport.h"
 
 namespace ml::test {
 
-// The settings the scene tests need: a render-group Int2 and a pass group with an Int and a Float.
-inline const PropertyRegistry& sceneTestRegistry() {
-  static const PropertyRegistry registry = [] {
-    PropertyRegistry r;
-    r.addInt2("render.size", {512, 512}, 1, 16384, "px", "output size");
-    r.addInt("direct.pcf_radius", 1, 0, 8, "texels", "PCF kernel radius");
-    r.addFloat("direct.shadow_bias", 0.002, 0.0, 0.1, "m", "shadow map depth bias");
-    // What scenes/cornell_dense.json's render block sets.
-    r.addInt("vpl_sample.bounces", 3, 1, 4, "", "bounces");
-    r.addEnum("vpl_gather.visibility", "exact", {"exact", "ism", "none"}, "VPL visibility");
-    return r;
-  }();
-  return registry;
-}
-
+// The program's own registry: scene files are validated against the settings the renderer really has (a copy
+// here drifted as passes were added).
+inline const PropertyRegistry& sceneTestRegistry() { return builtinProperties(); }
 
 // Every triangle of `mesh` is counter-clockwise around its vertex normals (edge cross product . normal > 0)
 // unless it has zero area; every normal is unit length.
