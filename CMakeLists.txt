@@ -39,6 +39,8 @@ list(APPEND CMAKE_MODULE_PATH "/usr/lib/x86_64-linux-gnu/cmake/OpenVDB")
 find_package(OpenVDB REQUIRED)
 find_package(glfw3 3.3 REQUIRED)
 find_package(Threads REQUIRED)
+# Embree 3 (CPU ray casting for the media VPL walks, engine/passes/vpl_sample/MediaWalk.cpp).
+find_package(embree 3 CONFIG REQUIRED)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 # OpenColorIO's CMake config is broken on Debian 12; pkg-config works.

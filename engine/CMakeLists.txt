@@ -32,7 +32,7 @@ if(TARGET ml_gl)
 endif()
 
 file(GLOB ML_PASS_SOURCES CONFIGURE_DEPENDS passes/*/*.cpp)
-ml_module(ml_passes SOURCES ${ML_PASS_SOURCES} DEPS ml_gl ml_scene ml_image)
+ml_module(ml_passes SOURCES ${ML_PASS_SOURCES} DEPS ml_gl ml_scene ml_image embree)
 
 file(GLOB ML_RENDER_SOURCES CONFIGURE_DEPENDS render/*.cpp)
 ml_module(ml_render SOURCES ${ML_RENDER_SOURCES} DEPS ml_passes ml_platform)
