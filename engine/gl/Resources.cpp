@@ -1,5 +1,6 @@
 #include "gl/Resources.h"
 
+#include <algorithm>
 #include <atomic>
 #include <utility>
 
@@ -146,7 +147,8 @@ Texture Texture::create1D(Format format, int width, Filter filter, const std::st
   return t;
 }
 
-Texture Texture::create3D(Format format, int width, int height, int depth, Filter filter, const std::string& text) {
+Texture Texture::create3D(Format format, int width, int height, int depth, Filter filter, const std::string& text,
+                          int levels) {
   Texture t;
   t.mFormat = format;
   t.mWidth = width;
@@ -155,9 +157,10 @@ Texture Texture::create3D(Format format, int width, int height, int depth, Filte
   t.mTarget = GL_TEXTURE_3D;
   glCreateTextures(GL_TEXTURE_3D, 1, &t.mId);
   t.mSerial = nextTextureSerial();
-  glTextureStorage3D(t.mId, 1, info(format).internal, width, height, depth);
+  glTextureStorage3D(t.mId, std::max(levels, 1), info(format).internal, width, height, depth);
   const GLint f = filter == Filter::Linear ? GL_LINEAR : GL_NEAREST;
-  glTextureParameteri(t.mId, GL_TEXTURE_MIN_FILTER, f);
+  const GLint minFilter = levels > 1 ? (filter == Filter::Linear ? GL_LINEAR_MIPMAP_LINEAR : GL_NEAREST_MIPMAP_NEAREST) : f;
+  glTextureParameteri(t.mId, GL_TEXTURE_MIN_FILTER, minFilter);
   glTextureParameteri(t.mId, GL_TEXTURE_MAG_FILTER, f);
   glTextureParameteri(t.mId, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   glTextureParameteri(t.mId, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);

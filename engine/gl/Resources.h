@@ -45,7 +45,9 @@ class Texture {
   // layers == 0: a GL_TEXTURE_2D; layers >= 1: a GL_TEXTURE_2D_ARRAY with that many layers.
   Texture(Format format, int width, int height, int layers, Filter filter, const std::string& label);
   static Texture create1D(Format format, int width, Filter filter, const std::string& label);
-  static Texture create3D(Format format, int width, int height, int depth, Filter filter, const std::string& label);
+  // levels > 1: a mip chain (level l is max(1, size >> l)); Linear then filters trilinearly between levels.
+  static Texture create3D(Format format, int width, int height, int depth, Filter filter, const std::string& label,
+                          int levels = 1);
   // A 2D texture with `levels` mip levels (level l is max(1, size >> l)), for pyramids built by passes and read
   // with texelFetch(..., lod). Nearest filtering within and between levels.
   static Texture createMipmapped2D(Format format, int width, int height, int levels, const std::string& label);

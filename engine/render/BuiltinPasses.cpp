@@ -7,8 +7,10 @@
 #include "passes/gbuffer/GBufferPass.h"
 #include "passes/ism/IsmPass.h"
 #include "passes/light_shadow/LightShadowPass.h"
+#include "passes/media_compensation/MediaCompensationPass.h"
 #include "passes/media_grid/MediaGridPass.h"
 #include "passes/media_single/MediaSinglePass.h"
+#include "passes/media_vpl/MediaVplPass.h"
 #include "passes/rsm/RsmPass.h"
 #include "passes/shadow_exact/ShadowExactPass.h"
 #include "passes/ssbc/SsbcPass.h"
@@ -37,6 +39,8 @@ PassRegistry& registry() {
     p.add(VplGatherPass::describe());
     p.add(SsbcPass::describe());
     p.add(MediaSinglePass::describe());
+    p.add(MediaVplPass::describe());
+    p.add(MediaCompensationPass::describe());
     p.add(CompositePass::describe());
     p.add(TonemapPass::describe());
     p.add(VplOverlayPass::describe());

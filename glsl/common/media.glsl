@@ -15,7 +15,11 @@ float hgPhase(float cosTheta, float g) {
 }
 
 vec3 mediumUvw(vec3 world) { return (uMedium.worldToUvw * vec4(world, 1.0)).xyz; }
-float sigmaTAt(vec3 world) { return texture(uDensity, mediumUvw(world)).r * uMedium.scaleGStep.x; }
+// Explicit level 0: the texture has mips (media.coarse_level), and implicit derivatives between neighbouring
+// pixels' ray samples mean nothing.
+float sigmaTAt(vec3 world) { return textureLod(uDensity, mediumUvw(world), 0.0).r * uMedium.scaleGStep.x; }
+// σ_t from mip level `lod` (box-filtered over 2^lod voxels a side).
+float sigmaTCoarse(vec3 world, float lod) { return textureLod(uDensity, mediumUvw(world), lod).r * uMedium.scaleGStep.x; }
 float voxelStep() { return uMedium.scaleGStep.z; }
 
 // The part [t0, t1] of o + t d (t in the units of d) inside the grid's box; false when it misses.
@@ -68,4 +72,26 @@ float opticalDepth(vec3 o, vec3 d, float ta, float tb, float stepLength, float j
     t += h;
   }
   return tau;
+}
+
+// exp(−∫ σ_t) from a to b through mip level `lod` with ML_VPL_TRANSMITTANCE_STEPS midpoint samples (the VPLs'
+// short transmittance rays: VPL to receiver, compensation vertices). The samples are unrolled by hand: llvmpipe
+// counts every loop iteration of an invocation against one limit (engine/gl/DriverQuirks.h), and these run inside
+// the gathers' loops over VPLs. Segments that miss the grid's box cost one box test.
+float coarseTransmittance(vec3 a, vec3 b, float lod) {
+  vec3 ab = b - a;
+  float len = length(ab);
+  if (!(len > 0.0)) return 1.0;
+  vec3 d = ab / len;
+  float t0, t1;
+  if (!mediumInterval(a, d, t0, t1)) return 1.0;
+  float lo = max(t0, 0.0), hi = min(t1, len);
+  if (!(hi > lo)) return 1.0;
+  float h = (hi - lo) / float(ML_VPL_TRANSMITTANCE_STEPS);
+  vec3 p = a + (lo + 0.5 * h) * d, s = h * d;
+#define ML_COARSE_SAMPLE(k) sigmaTCoarse(p + float(k) * s, lod)
+  float tau = ML_COARSE_SAMPLE(0) + ML_COARSE_SAMPLE(1) + ML_COARSE_SAMPLE(2) + ML_COARSE_SAMPLE(3) +
+              ML_COARSE_SAMPLE(4) + ML_COARSE_SAMPLE(5) + ML_COARSE_SAMPLE(6) + ML_COARSE_SAMPLE(7);
+#undef ML_COARSE_SAMPLE
+  return exp(-tau * h);
 }

@@ -16,6 +16,9 @@
 // line through the skipped ones (passes/common/MediaMath.h: without it the least-area rule spends its nodes on the
 // front of the curve).
 #define ML_AVSM_SIMPLIFY_EPSILON 3e-5
+// Samples of the coarse grid (media.coarse_level) along each VPL-to-receiver transmittance ray
+// (glsl/common/media.glsl coarseTransmittance, unrolled: change both together).
+#define ML_VPL_TRANSMITTANCE_STEPS 8
 // A node past the last one of a texel: its depth (m).
 #define ML_AVSM_FAR 1e30
 

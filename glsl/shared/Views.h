@@ -9,6 +9,8 @@
                                   // steradian (reflected intensity) so the size of a texel does not set the
                                   // brightness
 #define ML_VIEW_HEAT_MAP 5        // samples per pixel (R) in false colour; capped windows (G) in red
+// The heat map's top of the scale: R = this is white.
+#define ML_HEAT_MAP_FULL_SCALE 512.0
 #define ML_VIEW_STRETCHED 7       // a 2D texture of any size stretched to the view, as radiance (debug images)
 #define ML_VIEW_ATLAS_DEPTH 6     // a whole depth atlas stretched to the view, distance / far as grey (x 2, near =
                                   // dark), empty texels (holes) in dark red

@@ -20,6 +20,28 @@ inline std::vector<InputDesc> mediumInputs() {
           avsm};
 }
 
+// The medium's grid alone (block and density with its mips), optional: what the VPL gathers read for the VPLs'
+// transmittance rays (glsl/common/media.glsl coarseTransmittance).
+inline std::vector<InputDesc> mediumGridInputs() {
+  return {{"media_grid.block", ResourceKind::Buffer, true},
+          {"media_grid.density", ResourceKind::Texture3D, true},
+          {"media_grid.majorant", ResourceKind::Texture3D, true}};
+}
+
+// Binds the grid when the frame has one and sets uMediumPresent and uCoarseLod (the VPL-to-receiver
+// transmittance through media.coarse_level); returns whether it did.
+inline bool bindMediumGrid(const FrameContext& c, gl::Program& program) {
+  const bool present = c.resources.hasBuffer("media_grid.block");
+  if (present) {
+    c.resources.getBuffer("media_grid.block").bindUniform(ML_BINDING_MEDIUM);
+    c.resources.get("media_grid.density").bind(ML_UNIT_MEDIA_DENSITY);
+    c.resources.get("media_grid.majorant").bind(ML_UNIT_MEDIA_MAJORANT);
+  }
+  program.set("uMediumPresent", present ? 1 : 0);
+  program.set("uCoarseLod", float(c.settings.getInt("media.coarse_level")));
+  return present;
+}
+
 // Binds what is there and sets uMediumTransmittance, uAvsmNodes, uLightMarchStep on `program`; returns the mode.
 inline int bindMedium(const FrameContext& c, gl::Program& program) {
   int mode = ML_MEDIA_TRANSMITTANCE_NONE;

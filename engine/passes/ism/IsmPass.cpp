@@ -4,6 +4,7 @@
 
 #include "core/Error.h"
 #include "gl/State.h"
+#include "passes/common/VplSlots.h"
 #include "passes/common/GpuScene.h"
 #include "passes/common/Predicates.h"
 #include "shared/Views.h"
@@ -82,7 +83,7 @@ void IsmPass::updatePositions(const TriangleSoup& moved) {
 }
 
 void IsmPass::setup(const FrameContext& c) {
-  const int vpls = c.settings.getInt("vpl_sample.count");
+  const int vpls = vplSlots(c.scene, c.settings);
   const int tile = c.settings.getInt("ism.tile_size");
   const int pointsPerMap = c.settings.getInt("ism.points_per_map");
   const bool compute = c.settings.getEnum("ism.splat") == "compute";

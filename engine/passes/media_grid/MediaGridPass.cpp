@@ -29,12 +29,15 @@ PassDescriptor MediaGridPass::describe() {
                "media.transmittance = raymarch: ray-marching step of the shadow rays toward the lights (coarser than "
                "media.step: llvmpipe ends a shader's loops after 65535 iterations in all, engine/gl/DriverQuirks.h)");
     r.addBool("media.jitter", true, "jitter the first camera-ray sample per pixel (noise instead of banding)");
+    r.addInt("media.coarse_level", 2, 0, 6, "mip level",
+             "the density grid's mip level (2^level voxels a side, box-filtered) that the VPLs' transmittance rays "
+             "march (8 samples a ray): media_vpl, media_compensation and vpl_gather (VPL to receiver)");
   };
   d.enabled = [](const Scene& scene, const Settings&) { return !scene.media.empty(); };
   d.outputs = {
       {"media_grid.density", ResourceKind::Texture3D, gl::Format::R16F,
        SizeRule::byPass("the grid's active box + 1 voxel, / ceil(longest side / media.max_resolution)"),
-       "density (σ_t = sigma_t_scale · density)", std::nullopt, {}},
+       "density (σ_t = sigma_t_scale · density), with a box-filtered mip chain", std::nullopt, {}},
       {"media_grid.majorant", ResourceKind::Texture3D, gl::Format::R32F,
        SizeRule::byPass("density texels / ML_MEDIA_BRICK"), "max density per brick (empty-space skipping)",
        std::nullopt, {}},
@@ -58,9 +61,14 @@ void MediaGridPass::setup(const FrameContext& c) {
       logInfo("media_grid: ", m.name, ": ", m.grid.size.x, "x", m.grid.size.y, "x", m.grid.size.z,
               " voxels box-filtered by ", grid.factor, " to ", grid.size.x, "x", grid.size.y, "x", grid.size.z,
               " (media.max_resolution ", maxResolution, ")");
+    // A full mip chain: level 0 for camera and light rays, the coarse levels (media.coarse_level) for the many
+    // short transmittance rays of the VPLs (media_vpl, vpl_gather, media_compensation).
+    int levels = 1;
+    while ((std::max({grid.size.x, grid.size.y, grid.size.z}) >> levels) > 0) ++levels;
     mDensity = gl::Texture::create3D(gl::Format::R16F, grid.size.x, grid.size.y, grid.size.z, gl::Filter::Linear,
-                                     "media_grid.density");
+                                     "media_grid.density", levels);
     mDensity.uploadFloats(grid.values.data());
+    mDensity.generateMipmaps();
     glm::ivec3 bricks;
     const std::vector<float> majorants = media::brickMajorants(grid.values, grid.size, ML_MEDIA_BRICK, &bricks);
     mMajorant = gl::Texture::create3D(gl::Format::R32F, bricks.x, bricks.y, bricks.z, gl::Filter::Nearest,

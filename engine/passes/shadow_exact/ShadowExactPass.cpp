@@ -5,6 +5,7 @@
 
 #include "core/Error.h"
 #include "gl/State.h"
+#include "passes/common/VplSlots.h"
 #include "passes/common/GpuScene.h"
 #include "passes/common/Predicates.h"
 #include "shared/Vpl.h"
@@ -62,7 +63,7 @@ ShadowExactPass::ShadowExactPass()
                "", "shadow_exact") {}
 
 void ShadowExactPass::setup(const FrameContext& c) {
-  const int vpls = c.settings.getInt("vpl_sample.count");
+  const int vpls = vplSlots(c.scene, c.settings);
   const int resolution = c.settings.getInt("shadow_exact.resolution");
   if (vpls != mVpls || resolution != mLayout.resolution) {
     mLayout = shadowAtlasLayout(vpls, resolution, gl::maxTextureSize());

@@ -13,7 +13,7 @@ namespace ml {
 
 namespace {
 // Samples per pixel shown as the top of the heat map's colour scale (ssbc_samples).
-constexpr float kHeatMapFullScale = 512.0f;
+constexpr float kHeatMapFullScale = float(ML_HEAT_MAP_FULL_SCALE);
 
 // OpenColorIO declares its LUT samplers without a binding; give each its unit in the source, so the bindings
 // survive a shader reload like every other sampler's (shared/Bindings.h).

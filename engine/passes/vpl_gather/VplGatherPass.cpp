@@ -3,7 +3,10 @@
 #include <cmath>
 
 #include "gl/State.h"
+#include "passes/common/VplSlots.h"
 #include "passes/common/GpuScene.h"
+#include "passes/common/MediaBindings.h"
+#include "passes/common/VplVisibility.h"
 #include "passes/common/Predicates.h"
 #include "passes/shadow_exact/ShadowExactPass.h"
 #include "shared/Bindings.h"
@@ -21,12 +24,10 @@ PassDescriptor VplGatherPass::describe() {
   d.create = [] { return std::make_unique<VplGatherPass>(); };
   d.registerSettings = [](PropertyRegistry& r, const PassRegistry&) { registerSettings(r); };
   d.enabled = indirectLightEnabled;
-  InputDesc exact{"shadow_exact.atlas"};
-  exact.when = [](const Settings& s) { return s.getEnum("vpl_gather.visibility") == "exact"; };
-  InputDesc ism{"ism.atlas"};
-  ism.when = [](const Settings& s) { return s.getEnum("vpl_gather.visibility") == "ism"; };
   d.inputs = {{"gbuffer.position"}, {"gbuffer.normal"}, {"gbuffer.albedo"}, {"gbuffer.depth"},
-              {"vpl_sample.vpls", ResourceKind::Buffer, false, Access::Storage}, exact, ism};
+              {"vpl_sample.vpls", ResourceKind::Buffer, false, Access::Storage}};
+  for (const InputDesc& in : vplVisibilityInputs()) d.inputs.push_back(in);
+  for (const InputDesc& in : mediumGridInputs()) d.inputs.push_back(in);
   d.outputs = {
       {"vpl_gather.indirect", ResourceKind::Texture2D, gl::Format::RGBA32F, SizeRule::screen(), "bounded indirect light",
        LayerInfo{"indirect", {"R", "G", "B", "A"},
@@ -86,32 +87,10 @@ void VplGatherPass::execute(const FrameContext& c) {
   c.resources.get("gbuffer.normal").bind(ML_UNIT_GBUFFER_NORMAL);
   c.resources.get("gbuffer.albedo").bind(ML_UNIT_GBUFFER_ALBEDO);
   c.resources.get("gbuffer.depth").bind(ML_UNIT_SOURCE);
-  const bool exact = mVisibility == "exact";
   mGather.use();
-  if (exact) {
-    const gl::Texture& atlas = c.resources.get("shadow_exact.atlas");
-    atlas.bind(ML_UNIT_VPL_SHADOW);
-    const int resolution = c.settings.getInt("shadow_exact.resolution");
-    mGather.set("uShadowResolution", resolution);
-    mGather.set("uAtlasColumns", atlas.width() / resolution);
-    mGather.set("uShadowFar", c.gpuScene.diameter());
-    mGather.set("uShadowBias", c.settings.getFloat("shadow_exact.bias"));
-    mGather.set("uNormalOffset", c.settings.getFloat("shadow_exact.normal_offset"));
-  }
-  const bool ism = mVisibility == "ism";
-  if (ism) {
-    // Paraboloid maps from the ism pass (glsl/common/ism.glsl); bias and offset in texel footprints.
-    const gl::Texture& atlas = c.resources.get("ism.atlas");
-    atlas.bind(ML_UNIT_ISM_ATLAS);
-    const int tile = c.settings.getInt("ism.tile_size");
-    mGather.set("uIsmTile", tile);
-    mGather.set("uIsmColumns", atlas.width() / tile);
-    mGather.set("uIsmFar", c.gpuScene.diameter());
-    mGather.set("uIsmDepthBias", c.settings.getFloat("ism.depth_bias"));
-    mGather.set("uIsmNormalOffset", c.settings.getFloat("ism.normal_offset"));
-  }
-  mGather.set("uVisibility", exact ? 1 : ism ? 2 : 0);
-  mGather.set("uCount", c.settings.getInt("vpl_sample.count"));
+  bindVplVisibility(c, mGather);
+  bindMediumGrid(c, mGather);
+  mGather.set("uCount", vplSlots(c.scene, c.settings));
   mGather.set("uBound", std::isinf(bound) ? -1.0f : bound);
   mGather.set("uInterleave", k);
   mRaw.framebuffer.bind();

@@ -1,6 +1,7 @@
 #include "passes/vpl_overlay/VplOverlayPass.h"
 
 #include "gl/State.h"
+#include "passes/common/VplSlots.h"
 #include "passes/common/Predicates.h"
 #include "shared/Bindings.h"
 #include "shared/Vpl.h"
@@ -62,7 +63,7 @@ void VplOverlayPass::execute(const FrameContext& c) {
   mProgram.set("uOccludedBrightness", kOccludedBrightness);
   const float pointSize = c.settings.getFloat("vpl_overlay.point_size");
   mProgram.set("uPointSize", pointSize);
-  gl::drawPoints(c.settings.getInt("vpl_sample.count"), pointSize);
+  gl::drawPoints(vplSlots(c.scene, c.settings), pointSize);
 }
 
 }  // namespace ml

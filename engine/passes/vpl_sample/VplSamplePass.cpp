@@ -1,13 +1,16 @@
 #include "passes/vpl_sample/VplSamplePass.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include "core/Error.h"
+#include "core/Log.h"
 #include "gl/DriverQuirks.h"
 #include "gl/State.h"
 #include "passes/common/GpuScene.h"
 #include "passes/common/ManyLightMath.h"
 #include "passes/common/Predicates.h"
+#include "passes/common/VplSlots.h"
 #include "passes/ism/IsmPointSet.h"
 #include "shared/Bindings.h"
 #include "shared/Vpl.h"
@@ -47,8 +50,10 @@ PassDescriptor VplSamplePass::describe() {
               {"rsm.normal", ResourceKind::Texture2DArray},
               {"rsm.flux", ResourceKind::Texture2DArray}};
   d.outputs = {
-      {"vpl_sample.vpls", ResourceKind::Buffer, gl::Format::RGBA32F, SizeRule::bytes(sizeof(gpu::VplGpu) * ML_MAX_VPLS),
-       "the VPL list (shared/Vpl.h: position + bounce, normal, flux), vpl_sample.count of them, bounce by bounce",
+      {"vpl_sample.vpls", ResourceKind::Buffer, gl::Format::RGBA32F,
+       SizeRule::bytes(sizeof(gpu::VplGpu) * ML_MAX_VPL_SLOTS),
+       "the VPL list (shared/Vpl.h: position + bounce, normal, flux): vpl_sample.count surface VPLs bounce by bounce, "
+       "then (with a medium) two slots per walk VPL",
        std::nullopt, {}, Access::Storage},
       {"vpl_sample.bounce_flux", ResourceKind::Texture2DArray, gl::Format::RGBA32F,
        SizeRule::byPass("vpl_sample.bounce_resolution² x bounce_sources layers"),
@@ -71,6 +76,11 @@ void VplSamplePass::registerSettings(PropertyRegistry& r) {
             "further-bounce RSMs rasterised from the triangles, or splatted from surface points (imperfect RSMs)");
   r.addInt("vpl_sample.bounce_points", 8192, 256, 65536, "points",
            "bounce_visibility = ism: surface points splatted into each further-bounce RSM");
+  r.addInt("vpl_sample.media_count", -1, -1, ML_MAX_MEDIA_VPLS, "VPLs",
+           "scenes with a medium: VPLs from random walks through it (scattering events, and surface hits after one), "
+           "on top of vpl_sample.count; −1: half of vpl_sample.count");
+  r.addInt("vpl_sample.media_depth", 8, 1, 32, "vertices",
+           "most path vertices (bounces and scattering events) a random walk through the medium carries");
 }
 
 VplSamplePass::VplSamplePass()
@@ -244,7 +254,52 @@ void VplSamplePass::splatBounceRsm(int sources, int previousFirst, int previousC
   gl::memoryBarrierAll();
 }
 
+void VplSamplePass::walkMedium(const FrameContext& c) {
+  const int count = c.settings.getInt("vpl_sample.count");
+  const int media = mediaVplCount(c.scene, c.settings);
+  if (media == 0) return;
+  MediaWalkOptions options;
+  options.maxVpls = media;
+  options.depth = c.settings.getInt("vpl_sample.media_depth");
+  options.seed = uint32_t(c.settings.getInt("vpl_sample.seed"));
+  // The walks depend on the scene, these settings and the lights (which may move): walk again only when one changed.
+  std::vector<float> key = {float(options.maxVpls), float(options.depth), float(options.seed)};
+  for (const SpotLight& l : c.scene.lights) {
+    const float v[] = {l.position.x,  l.position.y,  l.position.z,  l.direction.x,   l.direction.y,  l.direction.z,
+                       l.intensity.x, l.intensity.y, l.intensity.z, l.cutoffAngleDeg, l.beamWidthDeg};
+    key.insert(key.end(), std::begin(v), std::end(v));
+  }
+  if (mWalker == nullptr || mWalkScene != &c.scene) {
+    mWalker = std::make_unique<MediaWalker>(c.scene);
+    mWalkScene = &c.scene;
+    mWalkKey.clear();
+  }
+  if (key != mWalkKey) {
+    mWalkKey = key;
+    const MediaWalkResult walk = mWalker->walk(options);
+    mWalkSlots.assign(size_t(2 * media), gpu::VplGpu{});
+    int inMedium = 0;
+    for (size_t i = 0; i < walk.vpls.size() && i < size_t(media); ++i) {
+      const WalkVpl& v = walk.vpls[i];
+      gpu::VplGpu& a = mWalkSlots[2 * i];
+      a.positionBounce = glm::vec4(v.position, float(v.order));
+      a.normal = glm::vec4(v.axis, v.medium ? 1.0f : 0.0f);
+      a.flux = glm::vec4(v.flux, -1.0f);
+      if (!v.medium) continue;
+      ++inMedium;
+      gpu::VplGpu& b = mWalkSlots[2 * i + 1];
+      b = a;
+      b.normal = glm::vec4(-v.axis, -1.0f);
+    }
+    logInfo("vpl_sample: ", walk.walks, " random walks through the medium left ", walk.vpls.size(), " VPLs (",
+            inMedium, " in the medium) in ", int(walk.seconds * 1000.0 + 0.5), " ms");
+  }
+  c.resources.getBuffer("vpl_sample.vpls")
+      .update(size_t(count) * sizeof(gpu::VplGpu), mWalkSlots.size() * sizeof(gpu::VplGpu), mWalkSlots.data());
+}
+
 void VplSamplePass::execute(const FrameContext& c) {
+  walkMedium(c);
   const int total = c.settings.getInt("vpl_sample.count");
   const int bounces = c.settings.getInt("vpl_sample.bounces");
   const std::vector<int> counts = manylight::vplCountsPerBounce(total, bounces);

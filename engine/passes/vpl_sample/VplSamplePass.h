@@ -3,10 +3,17 @@
 // vpl_sample.bounces > 1, from further-bounce RSMs rendered from a subset of the previous bounce's VPLs through
 // paraboloid maps. Sampling warps a shifted Hammersley set through weight pyramids built on the GPU (importance
 // by flux, or uniform over lit texels), so each VPL carries Φ_i = Φ_p / (N P_p). Everything stays on the GPU.
-// Reads rsm.*; writes the buffer vpl_sample.vpls (VplGpu, vpl_sample.count of them, bounce by bounce).
+// With a medium, random walks from the spot lights through it (CPU: MediaWalk.h, Embree) add media VPLs after them.
+// Reads rsm.*; writes the buffer vpl_sample.vpls (VplGpu: vpl_sample.count of them bounce by bounce, then two slots
+// per walk VPL, passes/common/VplSlots.h).
+#include <memory>
+#include <vector>
+
 #include "gl/Program.h"
 #include "passes/Pass.h"
 #include "passes/common/RsmTargets.h"
+#include "passes/vpl_sample/MediaWalk.h"
+#include "shared/Vpl.h"
 
 namespace ml {
 
@@ -31,6 +38,8 @@ class VplSamplePass final : public Pass {
   // bounce_visibility = ism: the same maps splatted from surface points (imperfect RSMs).
   void splatBounceRsm(int sources, int previousFirst, int previousCount, float offset, const FrameContext& c);
   void buildBouncePoints(const FrameContext& c, int pointsPerSource, int sources);
+  // Scenes with a medium: the random walks (CPU, MediaWalk.h) uploaded after the surface VPLs.
+  void walkMedium(const FrameContext& c);
 
   gl::Program mWeights, mPyramid, mSample, mBounceRsm, mBouncePoints;
   gl::Buffer mPoints;  // BouncePoint (bounce_points.vert), `sources` slices of `points` each
@@ -38,6 +47,10 @@ class VplSamplePass final : public Pass {
   const Scene* mPointScene = nullptr;
   gl::Buffer mPyramids;
   RsmTargets mBounce;
+  std::unique_ptr<MediaWalker> mWalker;
+  const Scene* mWalkScene = nullptr;
+  std::vector<float> mWalkKey;
+  std::vector<gpu::VplGpu> mWalkSlots;
 };
 
 }  // namespace ml

@@ -12,7 +12,7 @@ uniform float uOccludedBrightness;
 
 layout(location = 0) flat out vec3 vColour;
 
-// Bounce 1 yellow, 2 cyan, 3 magenta, 4 white (vpl_sample.bounces is at most 4).
+// Surface VPLs by bounce: 1 yellow, 2 cyan, 3 magenta, 4 and later white; medium VPLs orange.
 vec3 bounceColour(int bounce) {
   if (bounce == 1) return vec3(1.0, 0.9, 0.0);
   if (bounce == 2) return vec3(0.0, 0.9, 1.0);
@@ -23,7 +23,9 @@ vec3 bounceColour(int bounce) {
 void main() {
   VplGpu vpl = uVpls[gl_VertexID];
   int bounce = int(vpl.positionBounce.w + 0.5);
-  if (bounce <= 0) {
+  // A medium VPL has two slots (one per half of its sphere): draw it once, in its own colour.
+  bool medium = vpl.normal.w != 0.0;
+  if (bounce <= 0 || vpl.normal.w < 0.0) {
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);  // outside the clip volume: the point is dropped
     vColour = vec3(0.0);
     return;
@@ -31,7 +33,7 @@ void main() {
   vec3 p = vpl.positionBounce.xyz;
   vec4 clip = uView.viewProjection * vec4(p, 1.0);
   gl_Position = clip;
-  vColour = bounceColour(bounce);
+  vColour = medium ? vec3(1.0, 0.35, 0.0) : bounceColour(bounce);
   if (clip.w <= 0.0) return;  // behind the camera: clipped anyway
   ivec2 pixel = ivec2(floor((clip.xy / clip.w * 0.5 + 0.5) * uViewport));
   pixel = clamp(pixel, ivec2(0), ivec2(uViewport) - 1);

@@ -1,0 +1,117 @@
+#include "passes/media_compensation/MediaCompensationPass.h"
+
+#include <cmath>
+
+#include "passes/common/GpuScene.h"
+#include "passes/common/MediaBindings.h"
+#include "passes/common/VplSlots.h"
+#include "passes/common/VplVisibility.h"
+#include "shared/Views.h"
+#include "shared/Vpl.h"
+
+namespace ml {
+
+PassDescriptor MediaCompensationPass::describe() {
+  PassDescriptor d;
+  d.name = "media_compensation";
+  d.summary = "approximate bias compensation in the medium [ENSD12]: new vertices inside the bounding region, "
+              "transmittance and no visibility to them";
+  d.create = [] { return std::make_unique<MediaCompensationPass>(); };
+  d.registerSettings = [](PropertyRegistry& r, const PassRegistry&) {
+    r.addInt("media_compensation.iterations", 2, 0, 2, "",
+             "compensation steps in the medium (new path vertices per camera-ray sample); 0: off");
+    r.addEnum("media_compensation.transmittance", "march", {"march", "average"},
+              "transmittance to the new vertices: marched through the coarse grid (media.coarse_level), or "
+              "exp(−σ̄ t) of the locally homogeneous medium their distance was sampled from");
+    r.addFloat("media_compensation.step", 8.0, 0.25, 64.0, "voxels",
+               "camera-ray step of the compensation (it is smooth: coarser than media_vpl.step)");
+  };
+  d.enabled = [](const Scene& scene, const Settings& s) {
+    return mediaVplsEnabled(scene, s) && s.getInt("media_compensation.iterations") > 0;
+  };
+  d.inputs = {{"gbuffer.position"},
+              {"vpl_sample.vpls", ResourceKind::Buffer, false, Access::Storage},
+              {"light_shadow.distance", ResourceKind::Texture2DArray, true},
+              {"media_vpl.radiance"}};
+  for (const InputDesc& in : vplVisibilityInputs()) d.inputs.push_back(in);
+  for (InputDesc in : mediumInputs()) {
+    if (in.name != "avsm.nodes") in.optional = false;
+    d.inputs.push_back(in);
+  }
+  d.outputs = {
+      {"media_compensation.radiance", ResourceKind::Texture2D, gl::Format::RGBA32F, SizeRule::screen(),
+       "the medium's compensated energy",
+       LayerInfo{"media_compensation", {"R", "G", "B", "A"},
+                 "approximate bias compensation in the medium: what the bound removed from the transport into the "
+                 "camera rays, restored by media_compensation.iterations new vertices inside the bounding region "
+                 "(in combined)"},
+       {{"media_compensation", ML_VIEW_RADIANCE, 0, "compensation in the medium"}}},
+      {"media_compensation.heat", ResourceKind::Texture2D, gl::Format::RGBA16F, SizeRule::screen(),
+       "share of the medium's VPL light restored by the compensation", std::nullopt,
+       {{"media_compensation_heat", ML_VIEW_HEAT_MAP, 0,
+         "heat map of media_compensation / (media_compensation + media_multiple), white = all of it"}}},
+  };
+  return d;
+}
+
+MediaCompensationPass::MediaCompensationPass()
+    : mCompensate({{gl::Stage::Vertex, "common/fullscreen.vert"},
+                   {gl::Stage::Fragment, "passes/media_compensation/compensate.frag"}},
+                  "", "media_compensation"),
+      mUpsample({{gl::Stage::Vertex, "common/fullscreen.vert"},
+                 {gl::Stage::Fragment, "passes/media_vpl/upsample.frag"}},
+                "", "media_compensation upsample"),
+      mHeat({{gl::Stage::Vertex, "common/fullscreen.vert"},
+             {gl::Stage::Fragment, "passes/media_compensation/heat.frag"}},
+            "", "media_compensation heat") {}
+
+bool MediaCompensationPass::reloadShaders() {
+  bool ok = mCompensate.reload();
+  ok = mUpsample.reload() && ok;
+  return mHeat.reload() && ok;
+}
+
+void MediaCompensationPass::setup(const FrameContext& c) {
+  mLow.resize({c.camera.width, c.camera.height}, c.settings.getInt("media_vpl.scale"), "media_compensation");
+  if (mSecond.width() != c.camera.width || mSecond.height() != c.camera.height)
+    mSecond = gl::Texture(gl::Format::RGBA32F, c.camera.width, c.camera.height, 0, gl::Filter::Nearest,
+                          "media_compensation.second");
+}
+
+void MediaCompensationPass::execute(const FrameContext& c) {
+  const int scale = c.settings.getInt("media_vpl.scale");
+  const int k = c.settings.getInt("media_vpl.interleave");
+  const float bound = c.settings.getFloat("vpl_gather.bound");
+  c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
+  c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
+  mCompensate.use();
+  bindVplVisibility(c, mCompensate);
+  bindMedium(c, mCompensate);
+  bindMediumGrid(c, mCompensate);
+  const bool shadows = c.resources.has("light_shadow.distance");
+  if (shadows) c.resources.get("light_shadow.distance").bind(ML_UNIT_SHADOW_DISTANCE);
+  mCompensate.set("uSurfaceShadows", shadows ? 1 : 0);
+  mCompensate.set("uShadowBias", c.settings.getFloat("direct.shadow_bias"));
+  mCompensate.set("uCount", vplSlots(c.scene, c.settings));
+  mCompensate.set("uBound", std::isinf(bound) ? -1.0f : bound);
+  mCompensate.set("uScale", scale);
+  mCompensate.set("uInterleave", k);
+  mCompensate.set("uStep", c.settings.getFloat("media_compensation.step"));
+  mCompensate.set("uJitter", c.settings.getBool("media.jitter") ? 1 : 0);
+  mCompensate.set("uIterations", c.settings.getInt("media_compensation.iterations"));
+  mCompensate.set("uAverage", c.settings.getEnum("media_compensation.transmittance") == "average" ? 1 : 0);
+  mCompensate.set("uMaxRadius", std::max(c.gpuScene.diameter(), 1e-6f));
+  mLow.bindForGather();
+  gl::drawFullscreenTriangle();
+  gl::Texture& radiance = c.resources.get("media_compensation.radiance");
+  mLow.upsample(c, mUpsample, radiance, mSecond, scale, k, c.settings.getFloat("media_vpl.depth_tolerance"),
+                "media_compensation out");
+
+  radiance.bind(ML_UNIT_SOURCE);
+  c.resources.get("media_vpl.radiance").bind(ML_UNIT_SOURCE_2);
+  mHeat.use();
+  mHeatTarget.get({&c.resources.get("media_compensation.heat")}, nullptr, "media_compensation heat").bind();
+  gl::drawFullscreenTriangle();
+}
+
+}  // namespace ml
