@@ -18,6 +18,7 @@
 #include "passes/vpl_gather/VplGatherPass.h"
 #include "passes/vpl_overlay/VplOverlayPass.h"
 #include "passes/vpl_sample/VplSamplePass.h"
+#include "passes/vpl_transmittance/VplTransmittancePass.h"
 #include "render/BuiltinProperties.h"
 
 namespace ml {
@@ -34,6 +35,7 @@ PassRegistry& registry() {
     p.add(DirectPass::describe());
     p.add(RsmPass::describe());
     p.add(VplSamplePass::describe());
+    p.add(VplTransmittancePass::describe());
     p.add(ShadowExactPass::describe());
     p.add(IsmPass::describe());
     p.add(VplGatherPass::describe());

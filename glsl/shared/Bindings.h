@@ -50,6 +50,10 @@
 #define ML_UNIT_SSBC_RADIANCE 25  // Σ dA·L, -
 #define ML_UNIT_SSBC_INPUT 26     // radiance inputs (26, 27)
 #define ML_UNIT_ISM_ATLAS 28      // ism.atlas in vpl_gather
+// vpl_transmittance.a / .b in the VPL gathers (vpl_gather, media_vpl, media_compensation); only ssbc, which
+// reads neither, uses these two units for its own textures.
+#define ML_UNIT_VPL_TRANSMITTANCE_A 22
+#define ML_UNIT_VPL_TRANSMITTANCE_B 23
 
 // ---- Participating media (media_grid, avsm, media_single) ----
 #define ML_BINDING_MEDIUM 2          // MediumBlock (shared/Media.h), written by media_grid

@@ -19,6 +19,14 @@
 // Samples of the coarse grid (media.coarse_level) along each VPL-to-receiver transmittance ray
 // (glsl/common/media.glsl coarseTransmittance, unrolled: change both together).
 #define ML_VPL_TRANSMITTANCE_STEPS 8
+// media.vpl_transmittance = atlas: optical-depth nodes per texel of a VPL's transmittance tile, evenly spread over
+// the texel ray's interval inside the grid's box (glsl/passes/vpl_transmittance/build.frag; two RGBA32F textures
+// hold t0, t1 and these six).
+#define ML_VPL_TRANSMITTANCE_NODES 6
+// How the VPL gathers see the medium between a VPL and its receiver (media.vpl_transmittance).
+#define ML_VPL_TRANSMITTANCE_NONE 0   // no medium
+#define ML_VPL_TRANSMITTANCE_MARCH 1  // ML_VPL_TRANSMITTANCE_STEPS samples of the coarse grid per connection
+#define ML_VPL_TRANSMITTANCE_ATLAS 2  // the vpl_transmittance atlas, bilinear between texels
 // A node past the last one of a texel: its depth (m).
 #define ML_AVSM_FAR 1e30
 

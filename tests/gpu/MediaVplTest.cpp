@@ -94,17 +94,19 @@ double cpuMultiple(const Scene& s, const std::vector<gpu::VplGpu>& slots, const 
   return sum;
 }
 
-std::vector<std::string> exactSettings(const std::string& bound) {
+std::vector<std::string> exactSettings(const std::string& bound, const std::string& transmittance) {
   return {"media_vpl.scale=1", "media_vpl.interleave=1", "media.jitter=false", "vpl_gather.visibility=none",
-          "media.coarse_level=0", "media_vpl.step=1", "vpl_sample.count=64", "vpl_sample.media_count=64",
+          "media.coarse_level=0", "media_vpl.step=1", "media.vpl_transmittance=" + transmittance,
+          "vpl_sample.count=64", "vpl_sample.media_count=64", "media.vpl_transmittance_tile=64",
           "vpl_gather.bound=" + bound, "media_compensation.iterations=0"};
 }
 
 TEST_F(MediaVplGpu, MultipleScatteringMatchesQuadratureOverTheSameVpls) {
   const Scene s = scene(2.5);
   const glm::ivec2 size{40, 40};
+  for (const char* transmittance : {"march", "atlas"})
   for (const char* bound : {"inf", "4"}) {
-    const Settings settings = makeSettings(s, size, exactSettings(bound));
+    const Settings settings = makeSettings(s, size, exactSettings(bound, transmittance));
     Renderer renderer(s, settings);
     const LayeredImage img = renderLayers(renderer, s.camera, {"media_multiple"});
     const std::vector<gpu::VplGpu> slots = readSlots(renderer, vplSlots(s, settings));
@@ -130,9 +132,11 @@ TEST_F(MediaVplGpu, MultipleScatteringMatchesQuadratureOverTheSameVpls) {
     EXPECT_GT(checked, 8);
     // The GPU marches 1-voxel steps with the in-scattering at each step's middle; the VPLs' 1/d² varies within
     // a step (unbounded: 8 % next to a media VPL; bounded: 0.1 % inside the box, 2e-5 absolute outside).
-    EXPECT_LT(worst, std::string(bound) == "inf" ? 0.12 : 0.03) << "b = " << bound;
-    std::printf("[ measure  ] media_multiple vs quadrature (b = %s, %d media VPLs): worst relative error %.2e over %d "
-                "pixels\n", bound, medium, worst, checked);
+    // The atlas interpolates τ between 64² directions per VPL: 4 % where the box's faces cut across them.
+    const bool atlas = std::string(transmittance) == "atlas";
+    EXPECT_LT(worst, std::string(bound) == "inf" ? 0.12 : atlas ? 0.06 : 0.03) << "b = " << bound << ", " << transmittance;
+    std::printf("[ measure  ] media_multiple vs quadrature (b = %s, %s, %d media VPLs): worst relative error %.2e "
+                "over %d pixels\n", bound, transmittance, medium, worst, checked);
   }
 }
 
@@ -176,6 +180,10 @@ TEST_F(MediaVplGpu, HardCasesStayFinite) {
                    {}});
   cases.push_back({"average transmittance, one iteration", scene(2.5),
                    {"media_compensation.transmittance=average", "media_compensation.iterations=1"}});
+  cases.push_back({"transmittance atlas, dense", scene(1e3), {"media.vpl_transmittance=atlas"}});
+  cases.push_back({"transmittance atlas, light inside", scene(2.5, 0.8, 0.3, R"({"type": "spot", "position": [0, 0.5, 0],
+                     "direction": [0, -1, 0.2], "intensity": [4, 4, 4], "cutoff_angle_deg": 70, "beam_width_deg": 50})"),
+                   {"media.vpl_transmittance=atlas"}});
   cases.push_back({"full resolution, ism", scene(2.5),
                    {"media_vpl.scale=1", "media_vpl.interleave=1", "vpl_gather.visibility=ism"}});
   for (const Case& c : cases) {

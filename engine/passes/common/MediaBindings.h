@@ -42,6 +42,36 @@ inline bool bindMediumGrid(const FrameContext& c, gl::Program& program) {
   return present;
 }
 
+// The atlas a VPL gather reads with media.vpl_transmittance = atlas (optional: no medium, no atlas).
+inline std::vector<InputDesc> vplTransmittanceInputs() {
+  std::vector<InputDesc> out;
+  for (const char* name : {"vpl_transmittance.a", "vpl_transmittance.b"}) {
+    InputDesc in{name, ResourceKind::Texture2D, true};
+    in.when = [](const Settings& s) { return s.getEnum("media.vpl_transmittance") == "atlas"; };
+    out.push_back(in);
+  }
+  return out;
+}
+
+// The grid (bindMediumGrid) and how the VPL gathers see the medium between VPL and receiver: sets
+// uVplTransmittance (ML_VPL_TRANSMITTANCE_*) and, for the atlas, binds it and sets uVtTile, uVtColumns.
+inline void bindVplTransmittance(const FrameContext& c, gl::Program& program) {
+  int mode = ML_VPL_TRANSMITTANCE_NONE;
+  if (bindMediumGrid(c, program)) {
+    mode = ML_VPL_TRANSMITTANCE_MARCH;
+    if (c.settings.getEnum("media.vpl_transmittance") == "atlas" && c.resources.has("vpl_transmittance.a")) {
+      const gl::Texture& a = c.resources.get("vpl_transmittance.a");
+      a.bind(ML_UNIT_VPL_TRANSMITTANCE_A);
+      c.resources.get("vpl_transmittance.b").bind(ML_UNIT_VPL_TRANSMITTANCE_B);
+      const int tile = c.settings.getInt("media.vpl_transmittance_tile");
+      program.set("uVtTile", tile);
+      program.set("uVtColumns", a.width() / tile);
+      mode = ML_VPL_TRANSMITTANCE_ATLAS;
+    }
+  }
+  program.set("uVplTransmittance", mode);
+}
+
 // Binds what is there and sets uMediumTransmittance, uAvsmNodes, uLightMarchStep on `program`; returns the mode.
 inline int bindMedium(const FrameContext& c, gl::Program& program) {
   int mode = ML_MEDIA_TRANSMITTANCE_NONE;

@@ -34,6 +34,7 @@ PassDescriptor MediaCompensationPass::describe() {
               {"light_shadow.distance", ResourceKind::Texture2DArray, true},
               {"media_vpl.radiance"}};
   for (const InputDesc& in : vplVisibilityInputs()) d.inputs.push_back(in);
+  for (const InputDesc& in : vplTransmittanceInputs()) d.inputs.push_back(in);
   for (InputDesc in : mediumInputs()) {
     if (in.name != "avsm.nodes") in.optional = false;
     d.inputs.push_back(in);
@@ -87,7 +88,7 @@ void MediaCompensationPass::execute(const FrameContext& c) {
   mCompensate.use();
   bindVplVisibility(c, mCompensate);
   bindMedium(c, mCompensate);
-  bindMediumGrid(c, mCompensate);
+  bindVplTransmittance(c, mCompensate);
   const bool shadows = c.resources.has("light_shadow.distance");
   if (shadows) c.resources.get("light_shadow.distance").bind(ML_UNIT_SHADOW_DISTANCE);
   mCompensate.set("uSurfaceShadows", shadows ? 1 : 0);

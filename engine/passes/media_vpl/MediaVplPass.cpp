@@ -34,6 +34,7 @@ PassDescriptor MediaVplPass::describe() {
   d.enabled = mediaVplsEnabled;
   d.inputs = {{"gbuffer.position"}, {"vpl_sample.vpls", ResourceKind::Buffer, false, Access::Storage}};
   for (const InputDesc& in : vplVisibilityInputs()) d.inputs.push_back(in);
+  for (const InputDesc& in : vplTransmittanceInputs()) d.inputs.push_back(in);
   for (InputDesc in : mediumGridInputs()) {
     in.optional = false;
     d.inputs.push_back(in);
@@ -74,7 +75,7 @@ void MediaVplPass::execute(const FrameContext& c) {
   c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
   mGather.use();
   bindVplVisibility(c, mGather);
-  bindMediumGrid(c, mGather);
+  bindVplTransmittance(c, mGather);
   mGather.set("uCount", vplSlots(c.scene, c.settings));
   mGather.set("uBound", std::isinf(bound) ? -1.0f : bound);
   mGather.set("uScale", scale);

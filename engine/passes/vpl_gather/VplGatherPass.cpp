@@ -28,6 +28,7 @@ PassDescriptor VplGatherPass::describe() {
               {"vpl_sample.vpls", ResourceKind::Buffer, false, Access::Storage}};
   for (const InputDesc& in : vplVisibilityInputs()) d.inputs.push_back(in);
   for (const InputDesc& in : mediumGridInputs()) d.inputs.push_back(in);
+  for (const InputDesc& in : vplTransmittanceInputs()) d.inputs.push_back(in);
   d.outputs = {
       {"vpl_gather.indirect", ResourceKind::Texture2D, gl::Format::RGBA32F, SizeRule::screen(), "bounded indirect light",
        LayerInfo{"indirect", {"R", "G", "B", "A"},
@@ -89,7 +90,7 @@ void VplGatherPass::execute(const FrameContext& c) {
   c.resources.get("gbuffer.depth").bind(ML_UNIT_SOURCE);
   mGather.use();
   bindVplVisibility(c, mGather);
-  bindMediumGrid(c, mGather);
+  bindVplTransmittance(c, mGather);
   mGather.set("uCount", vplSlots(c.scene, c.settings));
   mGather.set("uBound", std::isinf(bound) ? -1.0f : bound);
   mGather.set("uInterleave", k);

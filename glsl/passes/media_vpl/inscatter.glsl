@@ -28,7 +28,7 @@ void vplInScattered(vec3 x, vec3 d, int subset, int stride, out vec3 bounded, ou
     float v = vplVisibility(i, vpl, x, wi);
     if (v <= 0.0) continue;
     // The light travels along −wi and leaves x along −d: θ_x between them.
-    vec3 e = vpl.flux.rgb * (intensity * hgPhase(dot(wi, d), g) * v * vplTransmittance(vpl.positionBounce.xyz, x));
+    vec3 e = vpl.flux.rgb * (intensity * hgPhase(dot(wi, d), g) * v * vplTransmittance(i, vpl, x));
     float kernel = 1.0 / d2;
     if (uBound < 0.0) {
       bounded += e * kernel;

@@ -59,7 +59,7 @@ void main() {
     }
     float v = vplVisibility(i, vpl, x, nx);
     if (v <= 0.0) continue;
-    e *= v * vplTransmittance(vpl.positionBounce.xyz, x);
+    e *= v * vplTransmittance(i, vpl, x);
     if (uBound < 0.0) {
       bounded += e * kernel;
     } else {
