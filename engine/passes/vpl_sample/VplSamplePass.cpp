@@ -8,6 +8,7 @@
 #include "gl/DriverQuirks.h"
 #include "gl/State.h"
 #include "passes/common/GpuScene.h"
+#include "passes/common/MediaBindings.h"
 #include "passes/common/ManyLightMath.h"
 #include "passes/common/Predicates.h"
 #include "passes/common/VplSlots.h"
@@ -49,6 +50,8 @@ PassDescriptor VplSamplePass::describe() {
   d.inputs = {{"rsm.position", ResourceKind::Texture2DArray},
               {"rsm.normal", ResourceKind::Texture2DArray},
               {"rsm.flux", ResourceKind::Texture2DArray}};
+  // Further bounces pass through the medium: τ between a source VPL and what its bounce RSM sees.
+  for (const InputDesc& in : mediumGridInputs()) d.inputs.push_back(in);
   d.outputs = {
       {"vpl_sample.vpls", ResourceKind::Buffer, gl::Format::RGBA32F,
        SizeRule::bytes(sizeof(gpu::VplGpu) * ML_MAX_VPL_SLOTS),
@@ -159,10 +162,17 @@ void VplSamplePass::sampleFrom(const gl::Texture& position, const gl::Texture& n
   gl::memoryBarrierAll();
 }
 
+// The bounce RSMs run before vpl_transmittance: they march the coarse grid (or see no medium).
+void VplSamplePass::bindBounceTransmittance(const FrameContext& c, gl::Program& program) {
+  const bool medium = bindMediumGrid(c, program);
+  program.set("uVplTransmittance", medium ? ML_VPL_TRANSMITTANCE_MARCH : ML_VPL_TRANSMITTANCE_NONE);
+}
+
 void VplSamplePass::renderBounceRsm(int sources, int previousFirst, int previousCount, float offset,
                                     const FrameContext& c) {
   c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
   mBounceRsm.use();
+  bindBounceTransmittance(c, mBounceRsm);
   mBounceRsm.set("uResolution", mBounce.resolution());
   mBounceRsm.set("uFar", c.gpuScene.diameter());
   mBounceRsm.set("uSourceScale", float(previousCount) / float(sources));
@@ -228,6 +238,7 @@ void VplSamplePass::splatBounceRsm(int sources, int previousFirst, int previousC
   c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
   mPoints.bindStorage(ML_BINDING_BOUNCE_POINTS);
   mBouncePoints.use();
+  bindBounceTransmittance(c, mBouncePoints);
   mBouncePoints.set("uResolution", mBounce.resolution());
   mBouncePoints.set("uFar", c.gpuScene.diameter());
   mBouncePoints.set("uSourceScale", float(previousCount) / float(sources));

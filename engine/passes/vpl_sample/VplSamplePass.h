@@ -40,6 +40,7 @@ class VplSamplePass final : public Pass {
   void buildBouncePoints(const FrameContext& c, int pointsPerSource, int sources);
   // Scenes with a medium: the random walks (CPU, MediaWalk.h) uploaded after the surface VPLs.
   void walkMedium(const FrameContext& c);
+  static void bindBounceTransmittance(const FrameContext& c, gl::Program& program);
 
   gl::Program mWeights, mPyramid, mSample, mBounceRsm, mBouncePoints;
   gl::Buffer mPoints;  // BouncePoint (bounce_points.vert), `sources` slices of `points` each

@@ -9,6 +9,8 @@
 #include "common/math.glsl"
 #include "common/paraboloid.glsl"
 #include "common/vpls.glsl"
+// vpl_light: the medium between the source and the point (marched; vpl_transmittance runs later).
+#include "common/vpl_light.glsl"
 
 struct BouncePoint {
   vec4 positionArea;  // xyz: world position (m), w: area it stands for (m²)
@@ -60,5 +62,6 @@ void main() {
   float solidAngle = min(area * cosPoint / d2, 2.0 * ML_PI);
   vNormal = dot(pt.normal.xyz, worldDir) > 0.0 ? -pt.normal.xyz : pt.normal.xyz;  // facing the source
   vPosition = pt.positionArea.xyz;
-  vFlux = pt.albedo.rgb * vpl.flux.rgb * (uSourceScale * dir.z * ML_INV_PI * solidAngle);
+  vFlux = pt.albedo.rgb * vpl.flux.rgb *
+          (uSourceScale * dir.z * ML_INV_PI * solidAngle * vplTransmittance(uSourceVpl, vpl, vPosition));
 }

@@ -1,10 +1,12 @@
 #version 450 core
 // Texel of a further-bounce RSM: the source VPL (flux Φ_j, scaled by 1 / its selection probability) sends
 // Φ_j cos θ / π per steradian; the texel covers ω_p = (4 / (1 + r²)²) · (2 / R)² sr of its paraboloid map, so the
-// surface seen there reflects Φ_p = ρ · Φ_j · cos θ / π · ω_p.
+// surface seen there reflects Φ_p = ρ · Φ_j · cos θ / π · ω_p · τ (τ: the medium between them, 1 without one).
 #include "common/frame.glsl"
 #include "common/math.glsl"
 #include "common/paraboloid.glsl"
+// vpl_light: the medium between the source and the texel (marched; vpl_transmittance runs later).
+#include "common/vpl_light.glsl"
 #include "common/vpls.glsl"
 #include "shared/Bindings.h"
 
@@ -63,6 +65,7 @@ void main() {
   float omega = paraboloidSolidAngleDensity(uv) * texelArea;
   oPosition = vec4(p, 1.0);
   oNormal = vec4(sn, 1.0);
-  oFlux = vec4(albedo * vpl.flux.rgb * (uSourceScale * local.z * ML_INV_PI * omega), omega);
+  oFlux = vec4(albedo * vpl.flux.rgb * (uSourceScale * local.z * ML_INV_PI * omega * vplTransmittance(uSourceVpl, vpl, p)),
+               omega);
   gl_FragDepth = clamp(dist / uFar, 0.0, 1.0);
 }
