@@ -114,6 +114,36 @@ TEST(MediaAvsm, SixteenNodesFollowKnownCurvesWithin1e3) {
   EXPECT_NEAR(media::avsmLookup(four, 10.0), slabs.back().t, 1e-12);
 }
 
+// The compensation's distance sampling (compensate.frag newVertex, twin media::compensationDistance): the estimator
+// τ σ_s (1 − b t²) / pdf(t) over stratified u has the closed-form mean ∫_0^r σ_s e^{−σ t}(1 − b t²) dt, whatever σ̄
+// the distance was drawn with (the truncated exponential is a pdf on [0, r] for any σ̄; only its variance changes),
+// never leaves [0, r], and with τ = e^{−σ̄ t} ("average") it is the constant (1 − e^{−σ̄ r}) / σ̄.
+TEST(MediaCompensation, DistanceSamplingIsUnbiasedOnTheBoundingRegion) {
+  const double sigmaT = 3.0, sigmaS = 2.4;
+  for (double b : {1.0, 4.0, 16.0}) {
+    const double r = 1.0 / std::sqrt(b);
+    const double expected = media::compensationClosedForm(sigmaS, sigmaT, b, r);
+    for (double sigmaBar : {sigmaT, 0.5 * sigmaT, 2.0 * sigmaT, 1e-7}) {
+      const int n = 200000;
+      double sum = 0.0;
+      for (int i = 0; i < n; ++i) {
+        const media::CompensationDistance d = media::compensationDistance(sigmaBar, r, (i + 0.5) / n);
+        ASSERT_GE(d.t, 0.0);
+        ASSERT_LE(d.t, r);
+        sum += std::exp(-sigmaT * d.t) * sigmaS * std::max(1.0 - b * d.t * d.t, 0.0) * d.invPdf;
+      }
+      EXPECT_NEAR(sum / n / expected, 1.0, 1e-3) << "b " << b << " sigmaBar " << sigmaBar;
+    }
+    // "average": τ = e^{−σ̄ t} cancels the pdf's exponential.
+    for (double u : {0.01, 0.5, 0.99}) {
+      const media::CompensationDistance d = media::compensationDistance(sigmaT, r, u);
+      EXPECT_NEAR(std::exp(-sigmaT * d.t) * d.invPdf, -std::expm1(-sigmaT * r) / sigmaT, 1e-12);
+    }
+  }
+  // b → 0 with r = 1/√b huge: the compensation restores everything, σ_s / σ_t.
+  EXPECT_NEAR(media::compensationClosedForm(sigmaS, sigmaT, 0.0, 1e3), sigmaS / sigmaT, 1e-9);
+}
+
 TEST(MediaGrid, BoxFilterAndMajorants) {
   Medium m = constantBox({9, 4, 4}, 1.0f, 1.0f, glm::vec3(0.0f), 1.0f);  // size 11 x 6 x 6
   m.grid.values[(size_t(3) * 6 + 3) * 11 + 5] = 9.0f;

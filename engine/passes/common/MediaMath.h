@@ -173,4 +173,32 @@ inline double avsmLookup(const std::vector<Node>& nodes, double depth) {
   return nodes.back().t;
 }
 
+// Approximate bias compensation's new vertex (glsl/passes/media_compensation/compensate.frag newVertex): the
+// distance t on [0, r] from the truncated exponential of a locally homogeneous medium σ̄,
+// pdf(t) = σ̄ e^{−σ̄ t} / (1 − e^{−σ̄ r}) (uniform 1/r when σ̄ r < 1e-4), for u in [0, 1); and 1 / pdf(t).
+struct CompensationDistance {
+  double t = 0.0, invPdf = 0.0;
+};
+inline CompensationDistance compensationDistance(double sigmaBar, double r, double u) {
+  CompensationDistance d;
+  if (sigmaBar * r > 1e-4) {
+    const double mass = -std::expm1(-sigmaBar * r);
+    d.t = std::min(-std::log(std::max(1.0 - u * mass, 1e-300)) / sigmaBar, r);
+    d.invPdf = mass / (sigmaBar * std::exp(-sigmaBar * d.t));
+  } else {
+    d.t = u * r;
+    d.invPdf = r;
+  }
+  return d;
+}
+// ∫_0^r σ_s e^{−σ_t t} max(1 − b t², 0) dt with r ≤ 1/√b (b = 0: no bound): what one compensation step restores
+// in a homogeneous medium, per unit in-scattered radiance (the closed form the estimator is tested against).
+inline double compensationClosedForm(double sigmaS, double sigmaT, double b, double r) {
+  const double e = std::exp(-sigmaT * r);
+  const double i0 = -std::expm1(-sigmaT * r) / sigmaT;
+  const double s3 = sigmaT * sigmaT * sigmaT;
+  const double i2 = 2.0 / s3 - e * (r * r / sigmaT + 2.0 * r / (sigmaT * sigmaT) + 2.0 / s3);
+  return sigmaS * (i0 - b * i2);
+}
+
 }  // namespace ml::media

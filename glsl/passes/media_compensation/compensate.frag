@@ -45,7 +45,8 @@ vec3 sampleHg(vec3 axis, float g, float u1, float u2) {
   return normalize(s * cos(phi) * t + s * sin(phi) * b + c * axis);
 }
 
-// One new vertex from x in direction `w` within r: returns its position and the weight
+// One new vertex from x in direction `w` within r (the distance: CPU twin media::compensationDistance, tested
+// against the closed form in MediaCompensation.*): returns its position and the weight
 // τ(x, y) σ_s(y) (1 − b t²) / pdf(t) (rgb), zero where y is outside the medium.
 vec3 newVertex(vec3 x, vec3 w, float r, float u, out vec3 y) {
   float lod = uCoarseLod;
