@@ -23,8 +23,11 @@ PassDescriptor MediaCompensationPass::describe() {
     r.addEnum("media_compensation.transmittance", "march", {"march", "average"},
               "transmittance to the new vertices: marched through the coarse grid (media.coarse_level), or "
               "exp(−σ̄ t) of the locally homogeneous medium their distance was sampled from");
-    r.addFloat("media_compensation.step", 8.0, 0.25, 64.0, "voxels",
-               "camera-ray step of the compensation (it is smooth: coarser than media_vpl.step)");
+    // cornell_smoke at 128², b = 4, against Mitsuba (in the plume): step 8 left relMSE at 0.69 of the clamped
+    // frame's (the one new-vertex chain per sample is noisy), step 4 at 0.43 for +4 % more frame time, step 2 no
+    // better (0.50) at 2.7x the compensation's time.
+    r.addFloat("media_compensation.step", 4.0, 0.25, 64.0, "voxels",
+               "camera-ray step of the compensation: one chain of new vertices per step (more steps, less noise)");
   };
   d.enabled = [](const Scene& scene, const Settings& s) {
     return mediaVplsEnabled(scene, s) && s.getInt("media_compensation.iterations") > 0;
