@@ -7,11 +7,12 @@ mask (True = counted). Pixels are weighted equally and channels averaged.
     rmse(t, r)          sqrt(mean((t - r)^2))                       radiance units
     relmse(t, r)        mean((t - r)^2 / (r^2 + 0.01))              as the C++ relMse (epsilon 0.01)
     energy_ratio(t, r)  sum(t) / sum(r)                             1 = no energy lost or gained
+    luminance(a)        0.2126 R + 0.7152 G + 0.0722 B (Rec. 709)   HxW
     flip_mean(t, r)     mean FLIP error (HDR by default, or LDR)    via NVIDIA's flip-evaluator package
     flip_eval(t, r)     (mean FLIP, per-pixel error map)
     block_relmse(t, r, k)  relmse(block_mean(t, k), block_mean(r, k)): both images averaged over non-overlapping
                         k x k pixel blocks first (k = 4: the media comparison), so pixel noise and edge aliasing
-                        that cancel within a block do not count
+                        that cancel within a block do not count (mask=: the blocks holding a masked pixel)
 
 read_exr_layer(path, layer) returns a layer as an HxWx3 float32 array ("" = the default layer R,G,B).
 FLIP's own EXR reader corrupts rows of EXR files written by Mitsuba, so flip_eval always passes numpy arrays.
@@ -47,6 +48,12 @@ def _pair(test, reference, mask):
     return t, r
 
 
+def luminance(a):
+    """HxWx3 linear RGB -> HxW Rec. 709 luminance (0.2126 R + 0.7152 G + 0.0722 B)."""
+    a = _rgb(a)
+    return a[..., 0] * 0.2126 + a[..., 1] * 0.7152 + a[..., 2] * 0.0722
+
+
 def rmse(test, reference, mask=None):
     t, r = _pair(test, reference, mask)
     return float(np.sqrt(np.mean((t - r) ** 2))) if t.size else 0.0
@@ -76,11 +83,18 @@ def block_mean(a, k=4):
     return a.reshape(h // k, k, w // k, k, *a.shape[2:]).mean(axis=(1, 3))
 
 
-def block_relmse(test, reference, k=4, epsilon=RELMSE_EPSILON):
+def block_relmse(test, reference, k=4, epsilon=RELMSE_EPSILON, mask=None):
     """relMSE of the k x k block means: mean over blocks and channels of (T_b - R_b)^2 / (R_b^2 + epsilon), T_b and
-    R_b the mean radiance of block b in each image."""
+    R_b the mean radiance of block b in each image. With a pixel mask (HxW bool), over the blocks that hold at least
+    one masked pixel (every pixel of such a block is averaged)."""
     t, r = _pair(test, reference, None)
-    return relmse(block_mean(t, k), block_mean(r, k), None, epsilon)
+    bmask = None
+    if mask is not None:
+        mask = np.asarray(mask, bool)
+        if mask.shape != t.shape[:2]:
+            raise ValueError(f"mask size {mask.shape} differs from image size {t.shape[:2]}")
+        bmask = block_mean(mask, k) > 0
+    return relmse(block_mean(t, k), block_mean(r, k), bmask, epsilon)
 
 
 def max_abs_diff(test, reference, mask=None):

@@ -16,8 +16,8 @@ transmittance, media_single and combined. Comparisons per frame:
     direct+media   ours = emission + transmittance * direct + media_single   vs   reference `direct` (Mitsuba
                    volpath, max_depth 2: direct light on surfaces and single scattering, both attenuated by the
                    medium toward the camera and toward the light)
-    full           our `combined` vs reference `full` (all orders; for information: ours has no multiple
-                   scattering in the medium yet, and its indirect light is the surfaces' VPLs)
+    full           our `combined` vs reference `full` (all orders; for information: multiple scattering in the
+                   medium and its bias compensation are measured by scripts/report_media_multiple.py)
 and, unless --no-decompose, the reference `direct` split in its two terms by one more Mitsuba render, made here with
 scripts/reference.py's code, the stored reference's spp, seed and chunks: the scene with the media's albedo 0 (the
 same extinction, no scattering), whose `direct` is emission + T_cam * direct light (the camera ray's delta tracking
@@ -70,8 +70,10 @@ import metrics  # noqa: E402
 from mltools import DEFAULT_EXE, ROOT  # noqa: E402
 from mltools.errors import BadInput, Failure, run_guarded  # noqa: E402
 from mltools.folders import replace_folder  # noqa: E402
+from mltools.images import colours, safe_name, save_png, strip, to_display  # noqa: E402
 from mltools.inputs import load_json  # noqa: E402
-from mltools.runner import check_exe, run_exe  # noqa: E402
+from mltools.media import MEDIUM_T, check_media_capture, medium_mask, scan_row  # noqa: E402
+from mltools.runner import check_exe, run_exe, script_command  # noqa: E402
 from mltools.tables import fmt as table_fmt, markdown_table, text_table, write_csv  # noqa: E402
 
 LAYERS = ("combined", "direct", "emission", "transmittance", "media_single")
@@ -81,7 +83,6 @@ GOAL_BLOCK_RELMSE = 5e-3
 # The issue's goals are on direct+media; they are also shown for single scattering alone, which is ~6 % of
 # cornell_smoke's energy: a whole-image energy ratio hides a large error there.
 GOAL_COMPARISONS = ("direct+media", "single")
-MEDIUM_T = 0.999          # pixels whose T_cam is below this see the medium
 DIFF_RANGE = 0.25         # strips: signed relative difference shown from -25 % to +25 %
 T_CAM_CONSISTENCY = 1e-3  # frames that differ only in media.transmittance must have the same T_cam
 
@@ -89,47 +90,7 @@ T_CAM_CONSISTENCY = 1e-3  # frames that differ only in media.transmittance must 
 # ------------------------------------------------------------------------------------------------------------ input
 
 def check_capture(path: Path, refs: Path, ref_index: dict) -> dict:
-    cap = load_json(path, "capture script")
-    if not isinstance(cap, dict) or not isinstance(cap.get("scene"), str):
-        raise BadInput(f"{path}: /scene: expected the scene file name")
-    scene_file = (path.parent / cap["scene"]).resolve()
-    if not scene_file.is_file():
-        raise BadInput(f"{path}: /scene: scene file not found: {scene_file}")
-    scene = load_json(scene_file, "scene")
-    if not scene.get("media"):
-        raise BadInput(f"{path}: scene {scene_file.name} has no media (use scripts/report.py)")
-    stem = scene_file.stem
-    for depth in ("direct", "full"):
-        if not (refs / f"{stem}.{depth}.exr").is_file():
-            raise BadInput(f"{path}: no reference for scene {stem}: {refs / f'{stem}.{depth}.exr'} not found")
-    info = ref_index.get(stem)
-    if info is None:
-        raise BadInput(f"{refs / 'references.json'}: no entry for scene {stem}")
-    ref_size = [int(v) for v in str(info.get("size", "")).split("x")]
-    frames = cap.get("frames")
-    if not isinstance(frames, list) or not frames:
-        raise BadInput(f"{path}: /frames: a capture needs at least one frame")
-    size = (cap.get("settings") or {}).get("render.size")
-    for i, fr in enumerate(frames):
-        where = f"{path}: /frames/{i}"
-        if not isinstance(fr, dict):
-            raise BadInput(f"{where}: expected an object")
-        if "camera" in fr:
-            raise BadInput(f"{where}: the report needs the scene's default camera (the reference's); remove 'camera'")
-        fo, fl = fr.get("outputs", cap.get("outputs", [])), fr.get("layers", cap.get("layers", []))
-        for o in ("exr", "stats"):
-            if o not in fo:
-                raise BadInput(f"{where}: the report needs output '{o}' (outputs: {fo})")
-        missing = [l for l in LAYERS if l not in fl]
-        if missing:
-            raise BadInput(f"{where}: the report needs layers {', '.join(missing)} (layers: {fl})")
-        fsize = (fr.get("settings") or {}).get("render.size", size)
-        if fsize is not None and list(fsize) != ref_size:
-            raise BadInput(f"{where}: render.size {fsize} differs from the reference size {info['size']}")
-    if "render.size" in (cap.get("sweep") or {}):
-        raise BadInput(f"{path}: /sweep/render.size: the report needs the reference size {info['size']}")
-    return {"path": path, "scene_file": scene_file, "scene": scene, "stem": stem, "info": info,
-            "timing": cap.get("timing") or {}}
+    return check_media_capture(path, refs, ref_index, LAYERS, ("direct", "full"))
 
 
 # ------------------------------------------------------------------------------------------------------ metrics
@@ -139,18 +100,18 @@ def fmt(v, kind="e"):
     return table_fmt(v, 2, "f") if kind == "ms" else table_fmt(v, 4, "e" if kind == "e" else "f")
 
 
-def compare(ours, ref, medium_mask):
+def compare(ours, ref, mask):
     flip_ldr, map_ldr = metrics.flip_eval(ours, ref, hdr=False)
     flip_hdr, _ = metrics.flip_eval(ours, ref, hdr=True)
     out = {"relmse": metrics.relmse(ours, ref), "block_relmse": metrics.block_relmse(ours, ref, BLOCK),
            "flip_ldr": flip_ldr, "flip_hdr": flip_hdr, "energy_ratio": metrics.energy_ratio(ours, ref),
-           "rmse": metrics.rmse(ours, ref), "medium_pixels": int(medium_mask.sum())}
-    if medium_mask.any():
-        out["medium_energy_ratio"] = metrics.energy_ratio(ours, ref, medium_mask)
-        out["medium_relmse"] = metrics.relmse(ours, ref, medium_mask)
+           "rmse": metrics.rmse(ours, ref), "medium_pixels": int(mask.sum())}
+    if mask.any():
+        out["medium_energy_ratio"] = metrics.energy_ratio(ours, ref, mask)
+        out["medium_relmse"] = metrics.relmse(ours, ref, mask)
     else:
         out["medium_energy_ratio"] = out["medium_relmse"] = float("nan")
-    out["other_energy_ratio"] = metrics.energy_ratio(ours, ref, ~medium_mask) if (~medium_mask).any() else float("nan")
+    out["other_energy_ratio"] = metrics.energy_ratio(ours, ref, ~mask) if (~mask).any() else float("nan")
     return out, map_ldr
 
 
@@ -159,51 +120,6 @@ def meets_goals(m) -> bool:
 
 
 # ------------------------------------------------------------------------------------------------------- images
-
-def to_display(linear):
-    return (metrics._srgb_encode(np.asarray(linear[..., :3], np.float32)) * 255 + 0.5).astype(np.uint8)
-
-
-def colours(values, cmap, lo, hi):
-    import matplotlib
-    x = np.clip((np.asarray(values, np.float64) - lo) / (hi - lo), 0, 1)
-    return (matplotlib.colormaps[cmap](x)[..., :3] * 255 + 0.5).astype(np.uint8)
-
-
-def save_png(path: Path, rgb: np.ndarray):
-    from PIL import Image  # matplotlib's own dependency
-    Image.fromarray(np.ascontiguousarray(rgb, np.uint8), "RGB").save(str(path), "PNG", optimize=True)
-
-
-def strip(images, gap=2, zoom=2):
-    """Images side by side with white gaps, each enlarged zoom times (nearest: the pixels stay visible)."""
-    images = [np.repeat(np.repeat(im, zoom, 0), zoom, 1) for im in images]
-    h, w = images[0].shape[:2]
-    out = np.full((h, len(images) * w + (len(images) - 1) * gap, 3), 255, np.uint8)
-    for j, im in enumerate(images):
-        out[:, j * (w + gap):j * (w + gap) + w] = im
-    return out
-
-
-def safe_name(s: str) -> str:
-    return "".join(c if c.isalnum() or c in "-_." else "_" for c in s.replace("=", "-"))
-
-
-def scan_row(camera: dict, h: int, height: float) -> int:
-    """The image row (0 = top) whose centre is nearest to where world height `height` at the camera target's (x, z)
-    projects (pinhole, vertical field of view)."""
-    pos = np.asarray(camera["position"], np.float64)
-    target = np.asarray(camera["target"], np.float64)
-    p = np.array([target[0], height, target[2]])
-    f = target - pos
-    f /= np.linalg.norm(f)
-    r = np.cross(f, np.asarray(camera.get("up", [0, 1, 0]), np.float64))
-    r /= np.linalg.norm(r)
-    u = np.cross(r, f)
-    v = p - pos
-    ndc_y = (v @ u) / (v @ f) / math.tan(math.radians(camera["fov_y_deg"]) / 2)
-    return int(np.clip(math.floor((1 - ndc_y) / 2 * h), 0, h - 1))
-
 
 def plot_scanline(path: Path, row: int, row_note: str, ref_row, ref_band, frames, ref_single_row=None):
     """Top: image row `row` (mean of R, G, B): the reference, every frame (label, ours_row, band, t_direct_row,
@@ -290,7 +206,7 @@ def build(args, argv, caps, tmp: Path):
                                f"differs from the reference {ref_d.shape[1]}x{ref_d.shape[0]}")
             t_direct = L["transmittance"] * L["direct"]
             ours = L["emission"] + t_direct + L["media_single"]
-            medium = L["transmittance"].mean(-1) < MEDIUM_T
+            medium = medium_mask(L["transmittance"])
             key = ours.tobytes()
             same_as = seen.get(key)
             seen.setdefault(key, fr["name"])
@@ -417,15 +333,7 @@ def write_results(rows, path):
 
 
 def command_line(argv):
-    def rel(a):
-        p = Path(a)
-        if p.is_absolute():
-            try:
-                return str(p.relative_to(ROOT))
-            except ValueError:
-                return a
-        return a
-    return " ".join(["build/venv/bin/python", "scripts/report_media.py"] + [rel(a) for a in argv])
+    return script_command("report_media.py", argv)
 
 
 def write_markdown(args, argv, caps, rows, strips, scan, gl, header, body, path, warnings=()):
@@ -445,8 +353,9 @@ def write_markdown(args, argv, caps, rows, strips, scan, gl, header, body, path,
                  f"4x4-block {nb.get('full', float('nan')):.1e}.")
     L.append("- **direct+media** = our `emission + transmittance × direct + media_single` against the reference "
              "`direct` (volpath max_depth 2: direct light on surfaces + single scattering, attenuated by the medium "
-             "both ways). **full** = our `combined` against the reference `full` (all orders; ours has no multiple "
-             "scattering in the medium yet).")
+             "both ways). **full** = our `combined` against the reference `full` (all orders; for information: "
+             "multiple scattering in the medium and its compensation are measured by "
+             "`scripts/report_media_multiple.py`).")
     L.append(f"- **Metrics**: relMSE = mean((ours − ref)² / (ref² + {metrics.RELMSE_EPSILON})); **{BLOCK}x{BLOCK}-block "
              f"relMSE** = the same on both images averaged over non-overlapping {BLOCK}×{BLOCK} pixel blocks (what "
              "averages out within a block — reference noise, our jitter, edge anti-aliasing — does not count); mean "

@@ -1,6 +1,7 @@
 """The one runner of the manylights executable: run_exe (any subcommand, exit status 2 -> BadInput with the
 program's own one-line message, any other failure -> Failure) and on it run_capture (`manylights capture` on a
-script this tool wrote) and capture_layer (a layer of a captured frame's EXR)."""
+script this tool wrote) and capture_layer (a layer of a captured frame's EXR); script_command: the command line that
+repeats a script's run."""
 from __future__ import annotations
 
 import json
@@ -55,9 +56,9 @@ def run_exe(exe, args, what: str, nice: bool = False, echo: bool = True, timeout
     return p
 
 
-def capture(exe, script_file: Path, out: Path, what: str, nice: bool = False) -> dict:
-    """`manylights capture script_file -o out`; returns its capture.json."""
-    run_exe(exe, ["capture", script_file, "-o", out], what, nice=nice)
+def capture(exe, script_file: Path, out: Path, what: str, nice: bool = False, extra=()) -> dict:
+    """`manylights capture script_file -o out [extra...]` (extra: e.g. --set k=v); returns its capture.json."""
+    run_exe(exe, ["capture", script_file, "-o", out] + list(extra), what, nice=nice)
     try:
         return json.loads((Path(out) / "capture.json").read_text())
     except (OSError, ValueError) as e:
@@ -91,3 +92,19 @@ def capture_layer(folder: Path, frame: dict, name: str):
         return metrics.read_exr_layer(f, name).astype(np.float64)
     except (OSError, KeyError) as e:
         raise Failure(f"{f}: {e}") from None
+
+
+def script_command(script: str, argv) -> str:
+    """The command line that repeats a script's run from the repository root: `build/venv/bin/python
+    scripts/<script> ARGS`, absolute paths inside the repository made relative to it."""
+    from . import ROOT
+
+    def rel(a):
+        p = Path(a)
+        if p.is_absolute():
+            try:
+                return str(p.relative_to(ROOT))
+            except ValueError:
+                return a
+        return a
+    return " ".join(["build/venv/bin/python", f"scripts/{script}"] + [rel(a) for a in argv])
