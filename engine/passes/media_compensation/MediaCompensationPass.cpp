@@ -49,10 +49,10 @@ PassDescriptor MediaCompensationPass::describe() {
                  "approximate bias compensation in the medium: what the bound removed from the transport into the "
                  "camera rays, restored by media_compensation.iterations new vertices inside the bounding region "
                  "(in combined)"},
-       {{"media_compensation", ML_VIEW_RADIANCE, 0, "compensation in the medium"}}},
+       {{"media_compensation", ML_VIEW_RADIANCE, 'F', "compensation in the medium"}}},
       {"media_compensation.heat", ResourceKind::Texture2D, gl::Format::RGBA16F, SizeRule::screen(),
        "share of the medium's VPL light restored by the compensation", std::nullopt,
-       {{"media_compensation_heat", ML_VIEW_HEAT_MAP, 0,
+       {{"media_compensation_heat", ML_VIEW_HEAT_MAP, 'F',
          "heat map of media_compensation / (media_compensation + media_multiple), white = all of it"}}},
   };
   return d;

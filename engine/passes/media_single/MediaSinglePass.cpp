@@ -67,13 +67,13 @@ PassDescriptor MediaSinglePass::describe() {
        LayerInfo{"media_single", {"R", "G", "B", "A"},
                  "single scattering of the spot lights in the medium along each camera ray to the first surface, "
                  "∫ T_cam σ_s p I f T_light V / d² dt"},
-       {{"media_single", ML_VIEW_RADIANCE, 0, "single scattering in the medium"}}},
+       {{"media_single", ML_VIEW_RADIANCE, 'O', "single scattering in the medium"}}},
       {"media_single.transmittance", ResourceKind::Texture2D, gl::Format::RGBA32F, SizeRule::screen(),
        "camera transmittance to the first surface",
        LayerInfo{"transmittance", {"R", "G", "B"},
                  "T_cam: the medium's transmittance from the camera to the first surface (grey); composite multiplies "
                  "the surface light by it"},
-       {{"transmittance", ML_VIEW_RADIANCE, 0, "camera transmittance"}}},
+       {{"transmittance", ML_VIEW_RADIANCE, 'U', "camera transmittance"}}},
       {"media_single.epipolar_samples", ResourceKind::Texture2D, gl::Format::RGBA8, SizeRule::screen(),
        "media.integrator = epipolar: where the samples of the epipolar lines are",
        std::nullopt,

@@ -45,13 +45,13 @@ PassDescriptor MediaVplPass::describe() {
        LayerInfo{"media_multiple", {"R", "G", "B", "A"},
                  "the VPLs' light scattered in the medium toward the camera, ∫ T_cam σ_s Σ_i p Φ_i I_i τ V "
                  "min(1/d², b) dt (surface and media VPLs; I_i = cos θ/π or p(θ))"},
-       {{"media_multiple", ML_VIEW_RADIANCE, 0, "multiple scattering in the medium (bounded)"}}},
+       {{"media_multiple", ML_VIEW_RADIANCE, 'F', "the medium's VPL light: multiple scattering (bounded), residual, compensation, its heat map"}}},
       {"media_vpl.residual", ResourceKind::Texture2D, gl::Format::RGBA32F, SizeRule::screen(),
        "what the bound removed in the medium",
        LayerInfo{"media_residual", {"R", "G", "B", "A"},
                  "the same integral with max(1/d² − b, 0): media_multiple(b) + media_residual(b) = media_multiple(∞); "
                  "not in combined (media_compensation estimates it without the VPLs' spikes)"},
-       {{"media_residual", ML_VIEW_RADIANCE, 0, "what the bound removed in the medium"}}},
+       {{"media_residual", ML_VIEW_RADIANCE, 'F', "what the bound removed in the medium"}}},
   };
   return d;
 }
