@@ -28,6 +28,12 @@ PassDescriptor MediaCompensationPass::describe() {
     // better (0.50) at 2.7x the compensation's time.
     r.addFloat("media_compensation.step", 4.0, 0.25, 64.0, "voxels",
                "camera-ray step of the compensation: one chain of new vertices per step (more steps, less noise)");
+    // cornell_smoke 128², b = 4, 1024 VPLs (one run): m = 1, 4, 16 gave in-plume relMSE 5.03e-3, 5.07e-3, 5.00e-3
+    // against Mitsuba and media_compensation 612, 163, 92 ms (media_vpl ~450 ms): the chains' noise is not in the
+    // VPL sums. 8 keeps 32 VPL slots per vertex at 1024 VPLs (8 at 256).
+    r.addInt("media_compensation.vpl_fraction", 8, 1, 64, "",
+             "m: each new vertex sums the light of 1/m of its texel's VPL subset (another part at every vertex, so a "
+             "camera ray still sees all of it): cheaper, noisier");
   };
   d.enabled = [](const Scene& scene, const Settings& s) {
     return mediaVplsEnabled(scene, s) && s.getInt("media_compensation.iterations") > 0;
@@ -105,6 +111,7 @@ void MediaCompensationPass::execute(const FrameContext& c) {
   mCompensate.set("uIterations", c.settings.getInt("media_compensation.iterations"));
   mCompensate.set("uAverage", c.settings.getEnum("media_compensation.transmittance") == "average" ? 1 : 0);
   mCompensate.set("uMaxRadius", std::max(c.gpuScene.diameter(), 1e-6f));
+  mCompensate.set("uVplFraction", c.settings.getInt("media_compensation.vpl_fraction"));
   mLow.bindForGather();
   gl::drawFullscreenTriangle();
   gl::Texture& radiance = c.resources.get("media_compensation.radiance");

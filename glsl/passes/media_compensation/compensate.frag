@@ -22,6 +22,7 @@ uniform int uJitter;
 uniform int uIterations;    // 1 or 2
 uniform int uAverage;       // 1: transmittance to new vertices exp(−σ̄ t); 0: marched through the coarse grid
 uniform float uMaxRadius;   // m: r when b is 0 (the scene's diameter)
+uniform int uVplFraction;   // m: each new vertex sums 1/m of its texel's VPL subset (a different part per vertex)
 
 layout(location = 0) out vec4 oRadiance;  // rgb: compensation; a: ray length
 layout(location = 1) out vec4 oSecond;   // rgb: the second iteration's part of it
@@ -112,13 +113,18 @@ void main() {
         vec3 y;
         vec3 f1 = newVertex(x, w1, r, mediaHash(texel, seed, salt + 2), y);
         vec3 c = vec3(0.0), c2 = vec3(0.0);
+        // Each vertex takes every (k² m)-th slot from an offset of its own: over a ray's samples the texel's whole
+        // subset is used, at 1/m of the cost per vertex (unbiased: scaled by the stride).
+        int m = uVplFraction, stride = k * k * m;
+        int part = min(int(mediaHash(texel, seed, salt + 6) * float(m)), m - 1);
         if (any(greaterThan(f1, vec3(0.0)))) {
-          c = f1 * boundedSource(y, w1, subset, k * k);
+          c = f1 * boundedSource(y, w1, subset + k * k * part, stride);
           if (uIterations >= 2) {
             vec3 w2 = sampleHg(w1, g, mediaHash(texel, seed, salt + 3), mediaHash(texel, seed, salt + 4));
             vec3 z;
             vec3 f2 = newVertex(y, w2, r, mediaHash(texel, seed, salt + 5), z);
-            if (any(greaterThan(f2, vec3(0.0)))) c2 = f1 * f2 * boundedSource(z, w2, subset, k * k);
+            int part2 = min(int(mediaHash(texel, seed, salt + 7) * float(m)), m - 1);
+            if (any(greaterThan(f2, vec3(0.0)))) c2 = f1 * f2 * boundedSource(z, w2, subset + k * k * part2, stride);
           }
         }
         vec3 w = transmittance * absorbed * uMedium.albedo.rgb;

@@ -1,7 +1,7 @@
 #version 450 core
-// The low-resolution media gathers (media_vpl, media_compensation) brought to the screen: each pixel averages the
-// low-resolution texels around it (bilinear for uInterleave 1; otherwise the k×k box around it, which holds every
-// interleaved VPL subset once), weighting down texels whose camera ray ends at another depth (a surface edge).
+// The low-resolution media gathers (media_vpl, media_compensation) brought to the screen: each pixel blends the
+// low-resolution texels around it (bilinear between k×k box means, so every interleaved VPL subset counts once and
+// nothing is constant over blocks), weighting down texels whose camera ray ends at another depth (a surface edge).
 #include "common/view.glsl"
 #include "passes/media_vpl/march.glsl"
 #include "shared/Bindings.h"
@@ -25,20 +25,22 @@ void main() {
   ivec2 lowSize = textureSize(uLowA, 0);
   vec4 p = texelFetch(uPosition, pixel, 0);
   float length0 = p.w > 0.0 ? length(p.xyz - uView.positionNear.xyz) : ML_MEDIA_VPL_NO_SURFACE;
-  // Low-resolution coordinates: texel i's ray goes through pixel i·s + s/2.
-  vec2 q = (vec2(pixel) - float(uScale / 2)) / float(uScale);
+  // Low-resolution coordinates: texel i's ray goes through pixel i·s + s/2. The value is the bilinear blend of the
+  // k×k box means at the two nearest box positions per axis (each box holds every interleaved VPL subset once):
+  // texel j of the (k+1)-wide window weighs (1 − f) [j < k] + f [j > 0]; k = 1 is plain bilinear.
+  vec2 q = (vec2(pixel) - float(uScale / 2)) / float(uScale) - 0.5 * float(uInterleave - 1);
   int k = uInterleave;
-  int window = k == 1 ? 2 : k;
-  ivec2 start = ivec2(floor(q - 0.5 * float(k - 1) + (k == 1 ? 0.0 : 0.5)));
-  vec2 f = q - floor(q);
+  ivec2 start = ivec2(floor(q));
+  vec2 f = q - vec2(start);
   vec3 a = vec3(0.0), b = vec3(0.0);
   float total = 0.0;
-  for (int j = 0; j < window; ++j)
-    for (int i = 0; i < window; ++i) {
+  for (int j = 0; j <= k; ++j)
+    for (int i = 0; i <= k; ++i) {
       ivec2 t = clamp(start + ivec2(i, j), ivec2(0), lowSize - 1);
       vec4 va = texelFetch(uLowA, t, 0);
-      float w = k == 1 ? (i == 0 ? 1.0 - f.x : f.x) * (j == 0 ? 1.0 - f.y : f.y) : 1.0;
-      w *= depthWeight(va.a, length0);
+      float wx = (i < k ? 1.0 - f.x : 0.0) + (i > 0 ? f.x : 0.0);
+      float wy = (j < k ? 1.0 - f.y : 0.0) + (j > 0 ? f.y : 0.0);
+      float w = wx * wy * depthWeight(va.a, length0);
       a += w * va.rgb;
       b += w * texelFetch(uLowB, t, 0).rgb;
       total += w;
