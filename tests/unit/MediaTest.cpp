@@ -144,6 +144,37 @@ TEST(MediaCompensation, DistanceSamplingIsUnbiasedOnTheBoundingRegion) {
   EXPECT_NEAR(media::compensationClosedForm(sigmaS, sigmaT, 0.0, 1e3), sigmaS / sigmaT, 1e-9);
 }
 
+// The "march" form (compensationSegmentDistance, compensate.frag newVertex): with σ_t constant per segment, the
+// estimator α · (1 − τ(r)) · (1 − b t²) has the mean ∫_0^r σ_s(t) τ(t) (1 − b t²) dt (numerical quadrature), and
+// empty segments never receive a vertex.
+TEST(MediaCompensation, SegmentSamplingIsUnbiasedInAHeterogeneousRegion) {
+  const std::vector<double> sigma = {0.0, 4.0, 12.0, 0.5, 0.0, 7.0, 2.0, 0.0};
+  const double albedo = 0.8;
+  for (double b : {1.0, 4.0, 16.0}) {
+    const double r = 1.0 / std::sqrt(b), h = r / double(sigma.size());
+    double expected = 0.0, tau = 0.0;
+    const int fine = 200000;
+    for (int i = 0; i < fine; ++i) {
+      const double t = (i + 0.5) * r / fine;
+      const double s = sigma[std::min(size_t(t / h), sigma.size() - 1)];
+      expected += albedo * s * std::exp(-(tau + 0.5 * s * r / fine)) * (1.0 - b * t * t) * r / fine;
+      tau += s * r / fine;
+    }
+    const int n = 100000;
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const media::SegmentDistance d = media::compensationSegmentDistance(sigma, r, (i + 0.5) / n);
+      ASSERT_GE(d.t, 0.0);
+      ASSERT_LE(d.t, r);
+      const size_t k = std::min(size_t(d.t / h), sigma.size() - 1);
+      ASSERT_GT(sigma[k], 0.0) << "a vertex in an empty segment, t = " << d.t;
+      sum += albedo * d.mass * std::max(1.0 - b * d.t * d.t, 0.0);
+    }
+    EXPECT_NEAR(sum / n / expected, 1.0, 2e-3) << "b " << b;
+  }
+  EXPECT_EQ(media::compensationSegmentDistance(std::vector<double>(8, 0.0), 0.5, 0.3).mass, 0.0);
+}
+
 TEST(MediaGrid, BoxFilterAndMajorants) {
   Medium m = constantBox({9, 4, 4}, 1.0f, 1.0f, glm::vec3(0.0f), 1.0f);  // size 11 x 6 x 6
   m.grid.values[(size_t(3) * 6 + 3) * 11 + 5] = 9.0f;

@@ -191,6 +191,33 @@ inline CompensationDistance compensationDistance(double sigmaBar, double r, doub
   }
   return d;
 }
+// media_compensation.transmittance = march (compensate.frag newVertex): the medium along [0, r] as equal segments
+// of constant σ_t; t drawn with pdf σ_t(t) τ(t) / (1 − τ(r)) by inverting the optical depth; returns t and
+// mass = 1 − τ(r), so that τ σ_t / pdf = mass (the weight is α · mass · (1 − b t²)).
+struct SegmentDistance {
+  double t = 0.0, mass = 0.0;
+};
+inline SegmentDistance compensationSegmentDistance(const std::vector<double>& sigma, double r, double u) {
+  SegmentDistance d;
+  const double h = r / double(sigma.size());
+  double total = 0.0;
+  for (double s : sigma) total += s * h;
+  if (!(total > 0.0)) return d;
+  d.mass = -std::expm1(-total);
+  const double target = total > 1e-4 ? -std::log(std::max(1.0 - u * d.mass, 1e-300)) : u * total;
+  double before = 0.0;
+  d.t = r;
+  for (size_t k = 0; k < sigma.size(); ++k) {
+    const double od = sigma[k] * h;
+    if (target <= before + od && od > 0.0) {
+      d.t = (double(k) + std::clamp((target - before) / od, 0.0, 1.0)) * h;
+      break;
+    }
+    before += od;
+  }
+  return d;
+}
+
 // ∫_0^r σ_s e^{−σ_t t} max(1 − b t², 0) dt with r ≤ 1/√b (b = 0: no bound): what one compensation step restores
 // in a homogeneous medium, per unit in-scattered radiance (the closed form the estimator is tested against).
 inline double compensationClosedForm(double sigmaS, double sigmaT, double b, double r) {

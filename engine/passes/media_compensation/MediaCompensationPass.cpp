@@ -18,8 +18,10 @@ PassDescriptor MediaCompensationPass::describe() {
               "transmittance and no visibility to them";
   d.create = [] { return std::make_unique<MediaCompensationPass>(); };
   d.registerSettings = [](PropertyRegistry& r, const PassRegistry&) {
-    r.addInt("media_compensation.iterations", 2, 0, 2, "",
-             "compensation steps in the medium (new path vertices per camera-ray sample); 0: off");
+    // The course's two steps are the default; up to 4 for large bounding radii (b = 1 on cornell_smoke: two
+    // steps left the plume 7.5 % short of Mitsuba).
+    r.addInt("media_compensation.iterations", 2, 0, 4, "",
+             "compensation steps in the medium (new path vertices per camera-ray sample, T_r^1 .. T_r^n); 0: off");
     r.addEnum("media_compensation.transmittance", "march", {"march", "average"},
               "transmittance to the new vertices: marched through the coarse grid (media.coarse_level), or "
               "exp(−σ̄ t) of the locally homogeneous medium their distance was sampled from");
@@ -31,6 +33,9 @@ PassDescriptor MediaCompensationPass::describe() {
     // cornell_smoke 128², b = 4, 1024 VPLs (one run): m = 1, 4, 16 gave in-plume relMSE 5.03e-3, 5.07e-3, 5.00e-3
     // against Mitsuba and media_compensation 612, 163, 92 ms (media_vpl ~450 ms): the chains' noise is not in the
     // VPL sums. 8 keeps 32 VPL slots per vertex at 1024 VPLs (8 at 256).
+    r.addInt("media_compensation.level", 1, 0, 6, "mip level",
+             "the density grid's mip level the new vertices' locally homogeneous medium is read from (8 samples "
+             "along the bounding radius)");
     r.addInt("media_compensation.vpl_fraction", 8, 1, 64, "",
              "m: each new vertex sums the light of 1/m of its texel's VPL subset (another part at every vertex, so a "
              "camera ray still sees all of it): cheaper, noisier");
@@ -112,6 +117,7 @@ void MediaCompensationPass::execute(const FrameContext& c) {
   mCompensate.set("uAverage", c.settings.getEnum("media_compensation.transmittance") == "average" ? 1 : 0);
   mCompensate.set("uMaxRadius", std::max(c.gpuScene.diameter(), 1e-6f));
   mCompensate.set("uVplFraction", c.settings.getInt("media_compensation.vpl_fraction"));
+  mCompensate.set("uCompensationLod", float(c.settings.getInt("media_compensation.level")));
   mLow.bindForGather();
   gl::drawFullscreenTriangle();
   gl::Texture& radiance = c.resources.get("media_compensation.radiance");

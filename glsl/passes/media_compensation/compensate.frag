@@ -4,11 +4,10 @@
 // bounding radius r = 1/√b: (T_r S)(x) = ∫ p(θ_x) τ(x, y) σ_s(y) S(y → x) max(1 − b t², 0) dt dω over t < r
 // (the kernel max(1/t² − b, 0) times the volume element t² dt dω). It is estimated by a new path vertex per
 // iteration: its direction from the phase function (which cancels p(θ_x)), its distance from the truncated
-// exponential of a locally homogeneous medium on [0, r] (σ̄: the mean σ_t of the coarse grid along the
-// direction inside the region, so no rejection and no vertex outside it), transmittance marched through the
-// coarse grid or exp(−σ̄ t) (media_compensation.transmittance), no visibility test. S at a new vertex is what
-// the bound leaves, T L_e + T_b L^: the spot lights' single scattering plus the VPLs' bounded light; the second
-// iteration adds one more vertex within r of the first (T_r² S).
+// exponential of a locally homogeneous medium on [0, r] (the coarse grid along the direction inside the region,
+// per segment or averaged: see newVertex; no rejection, no vertex outside it), no visibility test. S at a new vertex is what
+// the bound leaves, T L_e + T_b L^: the spot lights' single scattering plus the VPLs' bounded light; each further
+// iteration adds one more vertex within r of the last (T_r² S, T_r³ S, ...).
 #include "common/view.glsl"
 #include "passes/media_single/scatter.glsl"
 #include "passes/media_vpl/inscatter.glsl"
@@ -19,9 +18,13 @@ uniform int uScale;
 uniform int uInterleave;
 uniform float uStep;        // voxels
 uniform int uJitter;
-uniform int uIterations;    // 1 or 2
+uniform int uIterations;    // 1 to ML_COMPENSATION_MAX_ITERATIONS
+
+// media_compensation.iterations' upper limit (the course: two are enough for moderate bounds).
+#define ML_COMPENSATION_MAX_ITERATIONS 4
 uniform int uAverage;       // 1: transmittance to new vertices exp(−σ̄ t); 0: marched through the coarse grid
 uniform float uMaxRadius;   // m: r when b is 0 (the scene's diameter)
+uniform float uCompensationLod;  // mip level of the new vertices' segments (media_compensation.level)
 uniform int uVplFraction;   // m: each new vertex sums 1/m of its texel's VPL subset (a different part per vertex)
 
 layout(location = 0) out vec4 oRadiance;  // rgb: compensation; a: ray length
@@ -46,29 +49,51 @@ vec3 sampleHg(vec3 axis, float g, float u1, float u2) {
   return normalize(s * cos(phi) * t + s * sin(phi) * b + c * axis);
 }
 
-// One new vertex from x in direction `w` within r (the distance: CPU twin media::compensationDistance, tested
-// against the closed form in MediaCompensation.*): returns its position and the weight
-// τ(x, y) σ_s(y) (1 − b t²) / pdf(t) (rgb), zero where y is outside the medium.
+// Sub-segments of the region along a new vertex's direction: the locally homogeneous medium it is sampled in.
+#define ML_COMPENSATION_SEGMENTS 8
+
+// One new vertex from x in direction `w` within r: returns its position and the weight
+// τ(x, y) σ_s(y) (1 − b t²) / pdf(t) (rgb), zero where the region holds no medium. The medium along [0, r] is the
+// coarse grid (media.coarse_level) sampled at the middles of ML_COMPENSATION_SEGMENTS equal segments:
+// "march" (media_compensation.transmittance) keeps each segment's σ_t, so t is drawn with pdf σ_t(t) τ(t) /
+// (1 − τ(r)) and the weight is α (1 − τ(r)) (1 − b t²) (CPU twin media::compensationSegmentDistance); "average" takes their mean σ̄ for the whole region (the
+// course's averaged coefficients: the truncated exponential of CPU twin media::compensationDistance, tested in
+// MediaCompensation.*), weight α (1 − e^{−σ̄ r}) (1 − b t²). Both are bounded by α: a point sample of the fine
+// σ_s against a pdf from an average (the estimator's first form) made the layer's total vary 2.5x between seeds.
 vec3 newVertex(vec3 x, vec3 w, float r, float u, out vec3 y) {
-  float lod = uCoarseLod;
-  float sigmaBar = 0.25 * (sigmaTCoarse(x + (0.125 * r) * w, lod) + sigmaTCoarse(x + (0.375 * r) * w, lod) +
-                           sigmaTCoarse(x + (0.625 * r) * w, lod) + sigmaTCoarse(x + (0.875 * r) * w, lod));
-  float t, invPdf;
-  float sr = sigmaBar * r;
-  if (sr > 1e-4) {
-    float mass = -expm1Approx(-sr);  // 1 − e^{−σ̄ r}
-    t = min(-log(max(1.0 - u * mass, 1e-30)) / sigmaBar, r);
-    invPdf = mass / (sigmaBar * exp(-sigmaBar * t));
+  float lod = uCompensationLod;
+  float h = r / float(ML_COMPENSATION_SEGMENTS);
+  float sigma[ML_COMPENSATION_SEGMENTS];
+  float total = 0.0;
+  for (int k = 0; k < ML_COMPENSATION_SEGMENTS; ++k) {
+    sigma[k] = sigmaTCoarse(x + ((float(k) + 0.5) * h) * w, lod);
+    total += sigma[k] * h;
+  }
+  y = x;
+  if (!(total > 0.0)) return vec3(0.0);
+  float t, mass;
+  if (uAverage != 0) {
+    float sigmaBar = total / r;
+    mass = -expm1Approx(-total);  // 1 − e^{−σ̄ r}
+    t = total > 1e-4 ? min(-log(max(1.0 - u * mass, 1e-30)) / sigmaBar, r) : u * r;
   } else {
-    t = u * r;
-    invPdf = r;
+    mass = -expm1Approx(-total);  // 1 − τ(r)
+    // The optical depth the vertex lies at, then the segment that holds it.
+    float target = total > 1e-4 ? -log(max(1.0 - u * mass, 1e-30)) : u * total;
+    float before = 0.0;
+    t = r;
+    for (int k = 0; k < ML_COMPENSATION_SEGMENTS; ++k) {
+      float od = sigma[k] * h;
+      if (target <= before + od && od > 0.0) {
+        t = (float(k) + clamp((target - before) / od, 0.0, 1.0)) * h;
+        break;
+      }
+      before += od;
+    }
   }
   y = x + t * w;
-  float sigmaT = sigmaTAt(y);
-  if (!(sigmaT > 0.0)) return vec3(0.0);
-  float tau = uAverage != 0 ? exp(-sigmaBar * t) : coarseTransmittance(x, y, lod);
   float kernel = uBound > 0.0 ? max(1.0 - uBound * t * t, 0.0) : 1.0;
-  return uMedium.albedo.rgb * (sigmaT * tau * kernel * invPdf);
+  return uMedium.albedo.rgb * (mass * kernel);
 }
 
 // What the bound leaves at y toward −d (per unit σ_s): the spot lights' single scattering and the VPLs' bounded light.
@@ -107,28 +132,29 @@ void main() {
       float sigmaT = sigmaTAt(x);
       if (sigmaT > 0.0) {
         float absorbed = 1.0 - exp(-sigmaT * h);
-        int salt = guard * 8 + 1;
-        // Iteration 1: y within r of x; the light reaching x from y travels along −w1, so w1 ~ HG around d.
-        vec3 w1 = sampleHg(ray.direction, g, mediaHash(texel, seed, salt), mediaHash(texel, seed, salt + 1));
-        vec3 y;
-        vec3 f1 = newVertex(x, w1, r, mediaHash(texel, seed, salt + 2), y);
-        vec3 c = vec3(0.0), c2 = vec3(0.0);
-        // Each vertex takes every (k² m)-th slot from an offset of its own: over a ray's samples the texel's whole
-        // subset is used, at 1/m of the cost per vertex (unbiased: scaled by the stride).
+        // Iteration i adds a vertex within r of the last one; the light reaching a vertex from the next travels
+        // along −w, so w ~ HG around the direction the light leaves along (the camera ray's d first). Each vertex
+        // takes every (k² m)-th VPL slot from an offset of its own: over a ray's samples the texel's whole subset
+        // is used, at 1/m of the cost per vertex (unbiased: scaled by the stride).
         int m = uVplFraction, stride = k * k * m;
-        int part = min(int(mediaHash(texel, seed, salt + 6) * float(m)), m - 1);
-        if (any(greaterThan(f1, vec3(0.0)))) {
-          c = f1 * boundedSource(y, w1, subset + k * k * part, stride);
-          if (uIterations >= 2) {
-            vec3 w2 = sampleHg(w1, g, mediaHash(texel, seed, salt + 3), mediaHash(texel, seed, salt + 4));
-            vec3 z;
-            vec3 f2 = newVertex(y, w2, r, mediaHash(texel, seed, salt + 5), z);
-            int part2 = min(int(mediaHash(texel, seed, salt + 7) * float(m)), m - 1);
-            if (any(greaterThan(f2, vec3(0.0)))) c2 = f1 * f2 * boundedSource(z, w2, subset + k * k * part2, stride);
-          }
+        vec3 c = vec3(0.0), c2 = vec3(0.0), weight = vec3(1.0);
+        vec3 from = x, axis = ray.direction;
+        for (int it = 0; it < uIterations; ++it) {
+          int salt = (guard * ML_COMPENSATION_MAX_ITERATIONS + it) * 4 + 1;
+          vec3 w = sampleHg(axis, g, mediaHash(texel, seed, salt), mediaHash(texel, seed, salt + 1));
+          vec3 y;
+          vec3 f = newVertex(from, w, r, mediaHash(texel, seed, salt + 2), y);
+          if (!any(greaterThan(f, vec3(0.0)))) break;
+          weight *= f;
+          int part = min(int(mediaHash(texel, seed, salt + 3) * float(m)), m - 1);
+          vec3 add = weight * boundedSource(y, w, subset + k * k * part, stride);
+          c += add;
+          if (it == 1) c2 = add;
+          from = y;
+          axis = w;
         }
         vec3 w = transmittance * absorbed * uMedium.albedo.rgb;
-        radiance += w * (c + c2);
+        radiance += w * c;
         second += w * c2;
         transmittance *= 1.0 - absorbed;
       }

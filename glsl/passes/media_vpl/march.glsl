@@ -26,14 +26,18 @@ CameraRay lowResolutionRay(ivec2 texel, int scale, sampler2D position) {
   return r;
 }
 
-// A per-texel, per-seed value in [0, 1) (integer hash, deterministic); `salt` decorrelates several per texel.
+// PCG's output permutation of one 32-bit state (Jarzynski and Olano, "Hash Functions for GPU Rendering", 2020).
+uint pcgHash(uint v) {
+  uint state = v * 747796405u + 2891336453u;
+  uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+  return (word >> 22u) ^ word;
+}
+
+// A per-texel, per-seed value in [0, 1) (deterministic); `salt` gives independent values per texel. Nested PCG:
+// a linear mix of the inputs fed to one integer hash left the compensation's random numbers of neighbouring salts
+// correlated (its estimate moved by 20 % with the salt spacing).
 float mediaHash(ivec2 texel, int seed, int salt) {
-  uint h = uint(texel.x) * 1973u + uint(texel.y) * 9277u + uint(seed) * 26699u + uint(salt) * 104729u;
-  h = (h ^ 61u) ^ (h >> 16);
-  h *= 9u;
-  h ^= h >> 4;
-  h *= 0x27d4eb2du;
-  h ^= h >> 15;
-  return float(h & 0xffffffu) / 16777216.0;
+  uint h = pcgHash(uint(salt) + pcgHash(uint(seed) + pcgHash(uint(texel.y) + pcgHash(uint(texel.x)))));
+  return float(h >> 8) / 16777216.0;
 }
 float mediaHash(ivec2 texel, int seed) { return mediaHash(texel, seed, 0); }
