@@ -60,6 +60,23 @@ class GpuTest : public ::testing::Test {
   void TearDown() override { EXPECT_EQ(gl::debugErrorCount(), 0u) << "GL debug output reported errors"; }
 };
 
+// A GpuTest with a fresh temporary folder `dir` (grids and scenes written by the test), removed afterwards.
+class GpuTestWithDir : public GpuTest {
+ protected:
+  std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                              ("ml_gpu_dir_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+                               std::to_string(std::rand()));
+  void SetUp() override {
+    GpuTest::SetUp();
+    std::filesystem::create_directories(dir);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+    GpuTest::TearDown();
+  }
+};
+
 // -----------------------------------------------------------------------------------------------------------
 // Scenes and settings
 

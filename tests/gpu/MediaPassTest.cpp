@@ -13,20 +13,8 @@
 namespace ml::gputest {
 namespace {
 
-class MediaGpu : public GpuTest {
+class MediaGpu : public GpuTestWithDir {
  protected:
-  std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                              ("ml_media_gpu_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                               "_" + std::to_string(std::rand()));
-  void SetUp() override {
-    GpuTest::SetUp();
-    std::filesystem::create_directories(dir);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    std::filesystem::remove_all(dir, ec);
-    GpuTest::TearDown();
-  }
   // A box of n³ voxels of density 1 at `voxel` m, its voxel centres from `origin`.
   std::string box(int n, double voxel, glm::dvec3 origin, const std::string& name = "box.vdb") {
     const auto file = dir / name;

@@ -14,20 +14,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-class MediaVplGpu : public GpuTest {
+class MediaVplGpu : public GpuTestWithDir {
  protected:
-  std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                              ("ml_media_vpl_gpu_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                               "_" + std::to_string(std::rand()));
-  void SetUp() override {
-    GpuTest::SetUp();
-    std::filesystem::create_directories(dir);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    std::filesystem::remove_all(dir, ec);
-    GpuTest::TearDown();
-  }
   // 20³ voxels of density 1 (0.02 m) centred on (0, 0.5, 0) in a floor + back wall scene, a spot above.
   Scene scene(double sigmaScale, double albedo = 0.8, double g = 0.3, const std::string& light = "") {
     const auto file = dir / "box.vdb";

@@ -25,17 +25,17 @@ PassDescriptor MediaCompensationPass::describe() {
     r.addEnum("media_compensation.transmittance", "march", {"march", "average"},
               "transmittance to the new vertices: marched through the coarse grid (media.coarse_level), or "
               "exp(−σ̄ t) of the locally homogeneous medium their distance was sampled from");
-    // cornell_smoke at 128², b = 4, against Mitsuba (in the plume): step 8 left relMSE at 0.69 of the clamped
-    // frame's (the one new-vertex chain per sample is noisy), step 4 at 0.43 for +4 % more frame time, step 2 no
-    // better (0.50) at 2.7x the compensation's time.
+    // cornell_smoke at 128², b = 4, against Mitsuba (in the plume; measured with the first, point-sampled
+    // estimator): step 8 left relMSE at 0.69 of the clamped frame's, step 4 at 0.43 for +4 % frame time, step 2
+    // no better (0.50) at 2.7x the compensation's time. With the bounded weights step 4 gives 0.34.
     r.addFloat("media_compensation.step", 4.0, 0.25, 64.0, "voxels",
                "camera-ray step of the compensation: one chain of new vertices per step (more steps, less noise)");
-    // cornell_smoke 128², b = 4, 1024 VPLs (one run): m = 1, 4, 16 gave in-plume relMSE 5.03e-3, 5.07e-3, 5.00e-3
-    // against Mitsuba and media_compensation 612, 163, 92 ms (media_vpl ~450 ms): the chains' noise is not in the
-    // VPL sums. 8 keeps 32 VPL slots per vertex at 1024 VPLs (8 at 256).
     r.addInt("media_compensation.level", 1, 0, 6, "mip level",
              "the density grid's mip level the new vertices' locally homogeneous medium is read from (8 samples "
              "along the bounding radius)");
+    // cornell_smoke 128², b = 4, 1024 VPLs (one run): m = 1, 4, 16 gave in-plume relMSE 5.03e-3, 5.07e-3, 5.00e-3
+    // against Mitsuba and media_compensation 612, 163, 92 ms (media_vpl ~450 ms): the chains' noise is not in the
+    // VPL sums. 8 keeps 32 VPL slots per vertex at 1024 VPLs (8 at 256).
     r.addInt("media_compensation.vpl_fraction", 8, 1, 64, "",
              "m: each new vertex sums the light of 1/m of its texel's VPL subset (another part at every vertex, so a "
              "camera ray still sees all of it): cheaper, noisier");
@@ -96,23 +96,12 @@ void MediaCompensationPass::setup(const FrameContext& c) {
 void MediaCompensationPass::execute(const FrameContext& c) {
   const int scale = c.settings.getInt("media_vpl.scale");
   const int k = c.settings.getInt("media_vpl.interleave");
-  const float bound = c.settings.getFloat("vpl_gather.bound");
-  c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
-  c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
-  mCompensate.use();
-  bindVplVisibility(c, mCompensate);
+  bindMediaGather(c, mCompensate, "media_compensation.step");
   bindMedium(c, mCompensate);
-  bindVplTransmittance(c, mCompensate);
   const bool shadows = c.resources.has("light_shadow.distance");
   if (shadows) c.resources.get("light_shadow.distance").bind(ML_UNIT_SHADOW_DISTANCE);
   mCompensate.set("uSurfaceShadows", shadows ? 1 : 0);
   mCompensate.set("uShadowBias", c.settings.getFloat("direct.shadow_bias"));
-  mCompensate.set("uCount", vplSlots(c.scene, c.settings));
-  mCompensate.set("uBound", std::isinf(bound) ? -1.0f : bound);
-  mCompensate.set("uScale", scale);
-  mCompensate.set("uInterleave", k);
-  mCompensate.set("uStep", c.settings.getFloat("media_compensation.step"));
-  mCompensate.set("uJitter", c.settings.getBool("media.jitter") ? 1 : 0);
   mCompensate.set("uIterations", c.settings.getInt("media_compensation.iterations"));
   mCompensate.set("uAverage", c.settings.getEnum("media_compensation.transmittance") == "average" ? 1 : 0);
   mCompensate.set("uMaxRadius", std::max(c.gpuScene.diameter(), 1e-6f));

@@ -1,7 +1,8 @@
 #pragma once
-// The low-resolution targets of the media gathers (media_vpl, media_compensation): two RGBA32F textures at
-// 1/scale of the screen (rounded up) and their framebuffer, and the depth-aware upsample to the screen outputs
-// (glsl/passes/media_vpl/upsample.frag).
+// What the media gathers (media_vpl, media_compensation) share: their bindings and uniforms, and the
+// low-resolution targets: two RGBA32F textures at 1/scale of the screen (rounded up) and their framebuffer, and
+// the depth-aware upsample to the screen outputs (glsl/passes/media_vpl/upsample.frag).
+#include <cmath>
 #include <string>
 
 #include <glm/glm.hpp>
@@ -10,10 +11,32 @@
 #include "gl/Resources.h"
 #include "gl/State.h"
 #include "passes/Pass.h"
+#include "passes/common/MediaBindings.h"
 #include "passes/common/TargetFramebuffer.h"
+#include "passes/common/VplSlots.h"
+#include "passes/common/VplVisibility.h"
 #include "shared/Bindings.h"
+#include "shared/Vpl.h"
 
 namespace ml {
+
+// What both media gathers bind and set (glsl/passes/media_vpl/inscatter.glsl, march.glsl): the VPL list, the
+// G-buffer's positions, visibility and transmittance, and the uniforms of the low-resolution march; `stepKey` names
+// the pass's camera-ray step setting. Leaves `program` in use.
+inline void bindMediaGather(const FrameContext& c, gl::Program& program, const std::string& stepKey) {
+  const float bound = c.settings.getFloat("vpl_gather.bound");
+  c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
+  c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
+  program.use();
+  bindVplVisibility(c, program);
+  bindVplTransmittance(c, program);
+  program.set("uCount", vplSlots(c.scene, c.settings));
+  program.set("uBound", std::isinf(bound) ? -1.0f : bound);
+  program.set("uScale", c.settings.getInt("media_vpl.scale"));
+  program.set("uInterleave", c.settings.getInt("media_vpl.interleave"));
+  program.set("uStep", c.settings.getFloat(stepKey));
+  program.set("uJitter", c.settings.getBool("media.jitter") ? 1 : 0);
+}
 
 class LowResolutionTargets {
  public:

@@ -70,18 +70,7 @@ void MediaVplPass::setup(const FrameContext& c) {
 void MediaVplPass::execute(const FrameContext& c) {
   const int scale = c.settings.getInt("media_vpl.scale");
   const int k = c.settings.getInt("media_vpl.interleave");
-  const float bound = c.settings.getFloat("vpl_gather.bound");
-  c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
-  c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
-  mGather.use();
-  bindVplVisibility(c, mGather);
-  bindVplTransmittance(c, mGather);
-  mGather.set("uCount", vplSlots(c.scene, c.settings));
-  mGather.set("uBound", std::isinf(bound) ? -1.0f : bound);
-  mGather.set("uScale", scale);
-  mGather.set("uInterleave", k);
-  mGather.set("uStep", c.settings.getFloat("media_vpl.step"));
-  mGather.set("uJitter", c.settings.getBool("media.jitter") ? 1 : 0);
+  bindMediaGather(c, mGather, "media_vpl.step");
   mLow.bindForGather();
   gl::drawFullscreenTriangle();
   mLow.upsample(c, mUpsample, c.resources.get("media_vpl.radiance"), c.resources.get("media_vpl.residual"), scale, k,
