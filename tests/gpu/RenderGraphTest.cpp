@@ -140,6 +140,8 @@ TEST_F(RenderGraphGpu, ShaderReloadGivesTheSameFrameBitForBitForEveryPass) {
     runs.push_back({&*smoke, {"vpl_sample.count=16", "media.integrator=brute", "tonemap.source=avsm"}});
     runs.push_back({&*smoke, {"vpl_sample.count=16", "media.integrator=epipolar", "media.transmittance=raymarch",
                               "tonemap.source=epipolar_samples"}});
+    runs.push_back({&*smoke, {"vpl_sample.count=16", "media.vpl_transmittance=atlas", "vpl_gather.visibility=ism",
+                              "media_compensation.transmittance=average", "tonemap.source=media_compensation_heat"}});
   }
   for (const auto& [runScene, overrides] : runs) {
     Renderer renderer(*runScene, makeSettings(*runScene, {40, 32}, overrides));
@@ -157,7 +159,8 @@ TEST_F(RenderGraphGpu, ShaderReloadGivesTheSameFrameBitForBitForEveryPass) {
     EXPECT_GT(sum, 1.0);
   }
   for (const PassDescriptor& d : builtinPasses().all()) {
-    const bool media = d.name == "media_grid" || d.name == "avsm" || d.name == "media_single";
+    const bool media = d.name == "media_grid" || d.name == "avsm" || d.name == "media_single" ||
+                       d.name == "media_vpl" || d.name == "media_compensation" || d.name == "vpl_transmittance";
     if (d.name != "toy" && (assets || !media)) {
       EXPECT_TRUE(covered.count(d.name)) << "no configuration runs " << d.name;
     }
