@@ -61,6 +61,12 @@ PassDescriptor MediaCompensationPass::describe() {
                  "camera rays, restored by media_compensation.iterations new vertices inside the bounding region "
                  "(in combined)"},
        {{"media_compensation", ML_VIEW_RADIANCE, 'F', "compensation in the medium"}}},
+      {"media_compensation.second", ResourceKind::Texture2D, gl::Format::RGBA32F, SizeRule::screen(),
+       "the second step's part of the compensation",
+       LayerInfo{"media_compensation_2", {"R", "G", "B", "A"},
+                 "the second compensation step alone (T_r² of what the bound leaves; part of media_compensation, "
+                 "zeros with media_compensation.iterations 1)"},
+       {{"media_compensation_2", ML_VIEW_RADIANCE, 'F', "the second compensation step alone"}}},
       {"media_compensation.heat", ResourceKind::Texture2D, gl::Format::RGBA16F, SizeRule::screen(),
        "share of the medium's VPL light restored by the compensation", std::nullopt,
        {{"media_compensation_heat", ML_VIEW_HEAT_MAP, 'F',
@@ -88,9 +94,6 @@ bool MediaCompensationPass::reloadShaders() {
 
 void MediaCompensationPass::setup(const FrameContext& c) {
   mLow.resize({c.camera.width, c.camera.height}, c.settings.getInt("media_vpl.scale"), "media_compensation");
-  if (mSecond.width() != c.camera.width || mSecond.height() != c.camera.height)
-    mSecond = gl::Texture(gl::Format::RGBA32F, c.camera.width, c.camera.height, 0, gl::Filter::Nearest,
-                          "media_compensation.second");
 }
 
 void MediaCompensationPass::execute(const FrameContext& c) {
@@ -110,7 +113,7 @@ void MediaCompensationPass::execute(const FrameContext& c) {
   mLow.bindForGather();
   gl::drawFullscreenTriangle();
   gl::Texture& radiance = c.resources.get("media_compensation.radiance");
-  mLow.upsample(c, mUpsample, radiance, mSecond, scale, k, c.settings.getFloat("media_vpl.depth_tolerance"),
+  mLow.upsample(c, mUpsample, radiance, c.resources.get("media_compensation.second"), scale, k, c.settings.getFloat("media_vpl.depth_tolerance"),
                 "media_compensation out");
 
   radiance.bind(ML_UNIT_SOURCE);

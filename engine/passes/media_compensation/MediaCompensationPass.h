@@ -3,7 +3,8 @@
 // glsl/passes/media_compensation/compensate.frag): per camera-ray sample, media_compensation.iterations new path
 // vertices inside the bounding region, connected to the spot lights and the VPLs with transmittance and no
 // visibility test. At media_vpl's low resolution and interleaving, upsampled the same way. Writes
-// media_compensation.radiance (EXR layer media_compensation) and its heat map.
+// media_compensation.radiance (EXR layer media_compensation), the second step alone (media_compensation_2) and
+// the heat map.
 #include "gl/Program.h"
 #include "passes/Pass.h"
 #include "passes/media_vpl/LowResolution.h"
@@ -21,7 +22,6 @@ class MediaCompensationPass final : public Pass {
  private:
   gl::Program mCompensate, mUpsample, mHeat;
   LowResolutionTargets mLow;
-  gl::Texture mSecond;  // the second iteration's part, upsampled (not an output)
   TargetFramebuffer mHeatTarget;
 };
 
