@@ -7,7 +7,7 @@
 // the heat map.
 #include "gl/Program.h"
 #include "passes/Pass.h"
-#include "passes/media_vpl/LowResolution.h"
+#include "passes/common/MediaGather.h"
 
 namespace ml {
 

@@ -6,7 +6,7 @@
 // (media_residual).
 #include "gl/Program.h"
 #include "passes/Pass.h"
-#include "passes/media_vpl/LowResolution.h"
+#include "passes/common/MediaGather.h"
 
 namespace ml {
 
