@@ -5,6 +5,7 @@
 // engine/passes/ism/IsmMath.h.
 #include "common/frame.glsl"
 #include "common/paraboloid.glsl"
+#include "common/pcf.glsl"
 #include "shared/Ism.h"
 
 ivec2 ismTileOrigin(int vpl, int columns, int tile) { return ivec2(vpl % columns, vpl / columns) * tile; }
@@ -41,16 +42,5 @@ float ismVisibility(sampler2D atlas, int index, vec3 y, vec3 n, vec3 x, vec3 nx,
   float slope = min(1.0 / max(cosX, 1e-6), ML_ISM_MAX_BIAS_SLOPE);
   float dq = dist - depthBias * slope * ismTexelFootprint(dist, uv, tile);
   vec2 texel = (uv * 0.5 + 0.5) * float(tile) - 0.5;
-  ivec2 origin = ismTileOrigin(index, columns, tile);
-  vec2 base = floor(texel);
-  vec2 w = texel - base;
-  float lit = 0.0;
-  for (int j = 0; j < 4; ++j) {
-    ivec2 o = ivec2(j & 1, j >> 1);
-    ivec2 tc = clamp(ivec2(base) + o, ivec2(0), ivec2(tile - 1));
-    float stored = texelFetch(atlas, origin + tc, 0).r * far;
-    float weight = (o.x == 1 ? w.x : 1.0 - w.x) * (o.y == 1 ? w.y : 1.0 - w.y);
-    lit += dq <= stored ? weight : 0.0;
-  }
-  return lit;
+  return pcf2x2(atlas, ismTileOrigin(index, columns, tile), texel, tile, far, dq);
 }

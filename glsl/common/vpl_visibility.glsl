@@ -5,6 +5,7 @@
 // uniforms are set by passes/common/VplVisibility.h.
 #include "common/ism.glsl"
 #include "common/math.glsl"
+#include "common/pcf.glsl"
 #include "common/vpl_shadow.glsl"
 #include "common/vpls.glsl"
 #include "shared/Bindings.h"
@@ -38,18 +39,7 @@ float exactVisibility(int index, VplGpu vpl, vec3 x, vec3 nx) {
   if (f.z <= 0.0) return 1.0;
   vec2 texel = (f.xy / f.z * 0.5 + 0.5) * float(uShadowResolution) - 0.5;
   ivec2 origin = shadowTileOrigin(index * ML_VPL_SHADOW_FACES + face, uAtlasColumns, uShadowResolution);
-  vec2 base = floor(texel);
-  vec2 w = texel - base;
-  float dq = length(q - y) - uVplShadowBias;
-  float lit = 0.0;
-  for (int j = 0; j < 4; ++j) {
-    ivec2 o = ivec2(j & 1, j >> 1);
-    ivec2 tc = clamp(ivec2(base) + o, ivec2(0), ivec2(uShadowResolution - 1));
-    float stored = texelFetch(uShadowAtlas, origin + tc, 0).r * uShadowFar;
-    float weight = (o.x == 1 ? w.x : 1.0 - w.x) * (o.y == 1 ? w.y : 1.0 - w.y);
-    lit += dq <= stored ? weight : 0.0;
-  }
-  return lit;
+  return pcf2x2(uShadowAtlas, origin, texel, uShadowResolution, uShadowFar, length(q - y) - uVplShadowBias);
 }
 
 // V of VPL slot `index` at receiver x with normal (or toward-the-VPL direction) nx.
