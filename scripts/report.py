@@ -47,7 +47,7 @@ from mltools import DEFAULT_EXE, ROOT  # noqa: E402
 from mltools.errors import BadInput, run_guarded  # noqa: E402
 from mltools.folders import replace_folder  # noqa: E402
 from mltools.inputs import load_json  # noqa: E402
-from mltools.runner import capture, check_exe  # noqa: E402
+from mltools.runner import capture, check_exe, script_command  # noqa: E402
 from mltools.tables import fmt as table_fmt, markdown_table, text_table  # noqa: E402
 from mltools.tables import write_csv as write_csv_table  # noqa: E402
 
@@ -319,17 +319,7 @@ def table_rows(rows):
 
 
 def command_line(argv):
-    def rel(a):
-        p = Path(a)
-        if p.is_absolute():
-            try:
-                return str(p.relative_to(ROOT))
-            except ValueError:
-                return a
-        return a
-    # The interpreter is shown as the venv scripts/setup.sh makes (MANYLIGHTS_PYTHON=ON), whichever venv ran it.
-    py = "build/venv/bin/python"
-    return " ".join([py, "scripts/report.py"] + [rel(a) for a in argv])
+    return script_command("report.py", argv)
 
 
 def run(args, argv):

@@ -70,7 +70,7 @@ import metrics  # noqa: E402
 from mltools import DEFAULT_EXE, ROOT  # noqa: E402
 from mltools.errors import BadInput, Failure, run_guarded  # noqa: E402
 from mltools.folders import replace_folder  # noqa: E402
-from mltools.images import colours, safe_name, save_png, strip, to_display  # noqa: E402
+from mltools.images import colours, ratio_axis, safe_name, save_png, strip, to_display  # noqa: E402
 from mltools.inputs import load_json  # noqa: E402
 from mltools.media import MEDIUM_T, check_media_capture, medium_mask, scan_row  # noqa: E402
 from mltools.runner import check_exe, run_exe, script_command  # noqa: E402
@@ -151,15 +151,7 @@ def plot_scanline(path: Path, row: int, row_note: str, ref_row, ref_band, frames
     a.set_title(f"row {row} {row_note}")
     a.legend(fontsize=7, loc="upper left")
     a.grid(alpha=0.3)
-    b.axhline(1.0, color="black", lw=1)
-    for v in (1 - GOAL_ENERGY, 1 + GOAL_ENERGY):
-        b.axhline(v, color="grey", lw=0.8, ls="--")
-    b.set_ylim(0.8, 1.2)
-    b.set_ylabel(f"ours / reference, {BLOCK}x{BLOCK}-block means\n(block row {row // BLOCK}, rows "
-                 f"{row // BLOCK * BLOCK}–{row // BLOCK * BLOCK + BLOCK - 1})")
-    b.set_xlabel("pixel column")
-    b.legend(fontsize=7, loc="upper left")
-    b.grid(alpha=0.3)
+    ratio_axis(b, row, BLOCK, GOAL_ENERGY, (0.8, 1.2), 7)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 

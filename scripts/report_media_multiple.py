@@ -67,7 +67,7 @@ import metrics  # noqa: E402
 from mltools import DEFAULT_EXE, ROOT  # noqa: E402
 from mltools.errors import BadInput, Failure, run_guarded  # noqa: E402
 from mltools.folders import replace_folder  # noqa: E402
-from mltools.images import colours, safe_name, save_png, strip, to_display  # noqa: E402
+from mltools.images import colours, ratio_axis, safe_name, save_png, strip, to_display  # noqa: E402
 from mltools.inputs import load_json  # noqa: E402
 from mltools.media import BLOCK, MEDIUM_T, check_media_capture, errors, medium_mask, scan_row  # noqa: E402
 from mltools.runner import capture, check_exe, script_command  # noqa: E402
@@ -254,15 +254,8 @@ def plot_scanline(path: Path, row: int, note: str, ref, curves, mask_row):
     a.set_title(f"row {row} {note}\ngrey: the plume's pixels on this row (T_cam < {MEDIUM_T})", fontsize=10)
     a.legend(fontsize=8, loc="upper left")
     a.grid(alpha=0.3)
-    b.axhline(1.0, color="black", lw=1)
-    for v in (1 - GOAL_ENERGY, 1 + GOAL_ENERGY):
-        b.axhline(v, color="grey", lw=0.8, ls="--")
-    b.set_ylim(max(lo * 0.95, 0.0), min(hi * 1.05, 3.0))   # at most 3: one singular VPL must not squash the rest
-    b.set_ylabel(f"ours / reference, {BLOCK}x{BLOCK}-block means\n(block row {row // BLOCK}, rows "
-                 f"{row // BLOCK * BLOCK}–{row // BLOCK * BLOCK + BLOCK - 1})")
-    b.set_xlabel("pixel column")
-    b.legend(fontsize=8, loc="upper left")
-    b.grid(alpha=0.3)
+    # At most 3: one singular VPL must not squash the rest.
+    ratio_axis(b, row, BLOCK, GOAL_ENERGY, (max(lo * 0.95, 0.0), min(hi * 1.05, 3.0)), 8)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 

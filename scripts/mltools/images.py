@@ -5,6 +5,8 @@
     save_png(path, rgb)           HxWx3 uint8 -> PNG (PIL, matplotlib's own dependency)
     strip(images, gap, zoom)      uint8 images side by side with white gaps, each enlarged (nearest)
     safe_name(text)               a file name made of text (letters, digits, - _ .; '=' -> '-', others -> '_')
+    ratio_axis(ax, row, block, goal, ylim, fontsize)
+                                  the scan-line plots' lower panel: ours / reference of block means, 1 and ±goal
 
 numpy, matplotlib and PIL are imported inside the functions (mltools imports only the standard library at import
 time).
@@ -31,6 +33,20 @@ def save_png(path: Path, rgb):
     import numpy as np
     from PIL import Image  # matplotlib's own dependency
     Image.fromarray(np.ascontiguousarray(rgb, np.uint8), "RGB").save(str(path), "PNG", optimize=True)
+
+
+def ratio_axis(ax, row, block, goal, ylim, fontsize):
+    """Finishes the lower panel of a scan-line plot (scripts/report_media*.py): ours / reference of the block means
+    along the scan line's block row, a line at 1 and dashed ones at 1 ± goal."""
+    ax.axhline(1.0, color="black", lw=1)
+    for v in (1 - goal, 1 + goal):
+        ax.axhline(v, color="grey", lw=0.8, ls="--")
+    ax.set_ylim(*ylim)
+    ax.set_ylabel(f"ours / reference, {block}x{block}-block means\n(block row {row // block}, rows "
+                  f"{row // block * block}–{row // block * block + block - 1})")
+    ax.set_xlabel("pixel column")
+    ax.legend(fontsize=fontsize, loc="upper left")
+    ax.grid(alpha=0.3)
 
 
 def strip(images, gap=2, zoom=2):
