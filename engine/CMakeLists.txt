@@ -16,6 +16,11 @@ ml_module(ml_core SOURCES ${ML_CORE_SOURCES} DEPS nlohmann_json::nlohmann_json g
 
 file(GLOB ML_SCENE_SOURCES CONFIGURE_DEPENDS scene/*.cpp)
 ml_module(ml_scene SOURCES ${ML_SCENE_SOURCES} DEPS ml_core TinyGLTF::TinyGLTF OpenVDB::openvdb)
+if(MANYLIGHTS_FUZZ)
+  # oneTBB's concurrent_hash_map (inlined from OpenVDB's headers) casts sentinel integers to pointers: the alignment
+  # check stays on but recoverable in this file, so tests/fuzz/ubsan.supp can silence exactly those reports.
+  set_source_files_properties(scene/VdbLoader.cpp PROPERTIES COMPILE_OPTIONS "-fsanitize-recover=alignment")
+endif()
 
 file(GLOB ML_IMAGE_SOURCES CONFIGURE_DEPENDS image/*.cpp)
 ml_module(ml_image SOURCES ${ML_IMAGE_SOURCES}

@@ -9,6 +9,7 @@
 
 #include "core/Error.h"
 #include "core/Log.h"
+#include "scene/VdbHeader.h"
 
 namespace ml {
 
@@ -52,6 +53,8 @@ DensityGrid loadDensityGrid(const VdbSource& s) {
     throw InputError(s.sceneFile, s.jsonPath + field, message);
   };
   if (!std::filesystem::exists(s.file)) fail("/vdb", "no such file " + s.file.string());
+  if (const std::string bad = checkVdbStructure(s.file); !bad.empty())
+    fail("/vdb", s.file.string() + " is not an OpenVDB file manylights can read (" + bad + ")");
   openvdb::io::File file(s.file.string());
   try {
     file.open(false);

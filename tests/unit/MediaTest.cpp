@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -12,6 +13,7 @@
 #include "passes/common/MediaMath.h"
 #include "render/BuiltinProperties.h"
 #include "scene/SceneLoader.h"
+#include "scene/VdbHeader.h"
 #include "scene/VdbLoader.h"
 
 namespace ml {
@@ -264,6 +266,47 @@ TEST_F(MediaVdb, RefusalsNameTheFileTheFieldAndTheGrids) {
   s.convertSdfToFog = true;
   const DensityGrid fog = loadDensityGrid(s);
   EXPECT_GT(fog.maxValue, 0.0f) << "sdfToFogVolume: inside the surface becomes density";
+}
+
+// The structure check before OpenVDB reads a file (scene/VdbHeader.h): files OpenVDB writes pass; a declared
+// length or count beyond the file's end is refused before anything is allocated for it (found by fuzz_vdb: a
+// 10 KB file whose metadata string declared 2.4 GB).
+TEST_F(MediaVdb, StructureCheckRefusesLengthsBeyondTheFile) {
+  const auto good = dir.path() / "good.vdb";
+  writeVdbGrid(good, "density", {3, 2, 2}, std::vector<float>(12, 0.5f), 0.1, {0, 0, 0});
+  EXPECT_EQ(checkVdbStructure(good), "");
+  for (const char* asset : {"vdb_smoke/smoke.vdb", "vdb_sphere_levelset/sphere.vdb"}) {
+    const auto p = std::filesystem::path(ML_SOURCE_DIR) / ".." / "shared" / "assets" / asset;
+    if (std::filesystem::exists(p)) {
+      EXPECT_EQ(checkVdbStructure(p), "") << p;
+    }
+  }
+  std::ifstream in(good, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto variant = [&](const std::string& name, const std::string& content) {
+    const auto p = dir.path() / name;
+    std::ofstream(p, std::ios::binary) << content;
+    return p;
+  };
+  // Every truncation of a valid file is refused by the check or left to OpenVDB, never accepted as more than it is.
+  EXPECT_HAS(checkVdbStructure(variant("short.vdb", bytes.substr(0, 30))), "left");
+  EXPECT_HAS(checkVdbStructure(variant("magic.vdb", "VDB?" + bytes.substr(4))), "magic number");
+  // The file's metadata count sits after magic (8), version (4), library version (8), offsets flag (1), UUID (36).
+  std::string huge = bytes;
+  const uint32_t count = 0xFFFFFFF0u;
+  std::memcpy(&huge[57], &count, 4);
+  EXPECT_HAS(checkVdbStructure(variant("count.vdb", huge)), "metadata entries");
+  // The file written here has no file metadata: the grid count (4 bytes) follows, then the first grid's name length.
+  std::string longName = bytes;
+  const uint32_t length = 2400000000u;
+  std::memcpy(&longName[65], &length, 4);
+  EXPECT_HAS(checkVdbStructure(variant("name.vdb", longName)), "2400000000 bytes");
+  std::string old = bytes;
+  const uint32_t version = 200;
+  std::memcpy(&old[8], &version, 4);
+  EXPECT_HAS(checkVdbStructure(variant("old.vdb", old)), "file format version 200");
+  VdbSource s{variant("name2.vdb", longName), "density", false, "scene.json", "/media/0"};
+  expectRefusal([&] { loadDensityGrid(s); }, "scene.json", "/media/0/vdb", "not an OpenVDB file");
 }
 
 TEST_F(MediaVdb, SceneFieldsAreChecked) {
