@@ -4,8 +4,19 @@
 #include <cstdio>
 #include <fstream>
 
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetUtil.h>
+#include <tbb/task_arena.h>
 
 #include "core/Error.h"
 #include "core/Log.h"
@@ -16,6 +27,8 @@ namespace ml {
 namespace {
 // One zero voxel around the active box: trilinear lookups fade to the background (0) at the box's faces.
 constexpr int kPadding = 1;
+// The largest dense grid read (2^28 floats, 1 GiB); media.max_resolution then box-filters it for the GPU.
+constexpr size_t kMaxDenseVoxels = size_t(1) << 28;
 
 void initializeOnce() {
   static const bool done = [] {
@@ -47,14 +60,13 @@ glm::mat4 DensityGrid::worldToUvw() const {
 
 glm::mat4 unitCubeToWorld(const DensityGrid& grid) { return glm::inverse(grid.worldToUvw()); }
 
-DensityGrid loadDensityGrid(const VdbSource& s) {
+namespace {
+// Reads the grid with OpenVDB in this process (the child of readInChild).
+DensityGrid readDensityGrid(const VdbSource& s) {
   initializeOnce();
   auto fail = [&](const std::string& field, const std::string& message) -> void {
     throw InputError(s.sceneFile, s.jsonPath + field, message);
   };
-  if (!std::filesystem::exists(s.file)) fail("/vdb", "no such file " + s.file.string());
-  if (const std::string bad = checkVdbStructure(s.file); !bad.empty())
-    fail("/vdb", s.file.string() + " is not an OpenVDB file manylights can read (" + bad + ")");
   openvdb::io::File file(s.file.string());
   try {
     file.open(false);
@@ -97,6 +109,13 @@ DensityGrid loadDensityGrid(const VdbSource& s) {
   openvdb::CoordBBox box = grid->evalActiveVoxelBoundingBox();
   if (box.empty()) box = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(0));  // an empty grid: one zero voxel
   const openvdb::Coord lo = box.min(), hi = box.max();
+  const double voxels = (double(hi.x()) - lo.x() + 1 + 2 * kPadding) * (double(hi.y()) - lo.y() + 1 + 2 * kPadding) *
+                        (double(hi.z()) - lo.z() + 1 + 2 * kPadding);
+  if (voxels > double(kMaxDenseVoxels))
+    fail("/vdb", "grid \"" + s.gridName + "\" of " + s.file.string() + ": its active voxels span " +
+                     std::to_string(hi.x() - lo.x() + 1) + " x " + std::to_string(hi.y() - lo.y() + 1) + " x " +
+                     std::to_string(hi.z() - lo.z() + 1) + " voxels, more than the " +
+                     std::to_string(kMaxDenseVoxels) + " (1 GiB of floats) read as a dense grid; crop or resample it");
   out.indexOrigin = glm::ivec3(lo.x(), lo.y(), lo.z()) - kPadding;
   out.size = glm::ivec3(hi.x() - lo.x() + 1, hi.y() - lo.y() + 1, hi.z() - lo.z() + 1) + 2 * kPadding;
   out.values.assign(size_t(out.size.x) * out.size.y * out.size.z, 0.0f);
@@ -116,6 +135,174 @@ DensityGrid loadDensityGrid(const VdbSource& s) {
       fail("/grid", "grid \"" + s.gridName + "\" of " + s.file.string() +
                         " has negative or non-finite values (a density must be >= 0)");
   return out;
+}
+
+// The child's answer on the pipe: a tag, then either the grid or the refusal.
+enum class Reply : char { Grid = 'G', Refused = 'E', Failed = 'R' };
+
+bool writeAll(int fd, const void* data, size_t n) {
+  const char* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    p += w;
+    n -= size_t(w);
+  }
+  return true;
+}
+
+void writeString(int fd, const std::string& text) {
+  const uint64_t n = text.size();
+  writeAll(fd, &n, sizeof n);
+  writeAll(fd, text.data(), text.size());
+}
+
+class ReplyReader {
+ public:
+  explicit ReplyReader(std::string bytes) : mBytes(std::move(bytes)) {}
+  bool read(void* out, size_t n) {
+    if (mBytes.size() - mPos < n) return false;
+    std::memcpy(out, mBytes.data() + mPos, n);
+    mPos += n;
+    return true;
+  }
+  bool string(std::string& out) {
+    uint64_t n = 0;
+    if (!read(&n, sizeof n) || mBytes.size() - mPos < n) return false;
+    out.assign(mBytes, mPos, size_t(n));
+    mPos += size_t(n);
+    return true;
+  }
+
+ private:
+  std::string mBytes;
+  size_t mPos = 0;
+};
+
+extern "C" void __sanitizer_set_death_callback(void (*)(void)) __attribute__((weak));
+
+// OpenVDB trusts the files it reads: a damaged one can make it read past a buffer (fuzz_vdb found a heap overflow
+// in its Blosc block reader, io::bloscFromStream) or loop for minutes. So the grid is read in a child process
+// (fork): the child sends the dense grid (or the refusal) back through a pipe and exits; if it dies, or takes longer
+// than the time limit, the file is refused with one message. The child runs OpenVDB's parallel parts in a one-thread
+// TBB arena (no worker threads are inherited through fork) and leaves with _exit (no destructors of the parent's
+// state run twice).
+DensityGrid readInChild(const VdbSource& s) {
+  auto refuse = [&](const std::string& why) -> void {
+    throw InputError(s.sceneFile, s.jsonPath + "/vdb",
+                     s.file.string() + " is not an OpenVDB file manylights can read (" + why + ")");
+  };
+  int fds[2];
+  if (::pipe(fds) != 0) throw RuntimeError(std::string("pipe: ") + std::strerror(errno));
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw RuntimeError(std::string("fork: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    // A sanitizer report in the child is the parent's refusal, not a crash of a fuzzing run.
+    if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(nullptr);
+    // What a dying child prints (glibc's "malloc(): corrupted top size", a sanitizer report) is not the user's
+    // message: the parent's one refusal is. ML_VDB_READER_STDERR=1 keeps it, for debugging.
+    if (!std::getenv("ML_VDB_READER_STDERR")) {
+      const int devNull = ::open("/dev/null", O_WRONLY);
+      if (devNull >= 0) ::dup2(devNull, 2);
+    }
+    Reply tag = Reply::Failed;
+    std::string message, field;
+    DensityGrid g;
+    try {
+      tbb::task_arena arena(1);
+      arena.execute([&] { g = readDensityGrid(s); });
+      tag = Reply::Grid;
+    } catch (const InputError& e) {
+      tag = Reply::Refused;
+      field = e.jsonPath().substr(std::min(e.jsonPath().size(), s.jsonPath.size()));
+      message = e.message();
+    } catch (const std::exception& e) {
+      message = e.what();
+    } catch (...) {
+      message = "unknown exception";
+    }
+    writeAll(fds[1], &tag, 1);
+    if (tag == Reply::Grid) {
+      writeAll(fds[1], &g.size, sizeof g.size);
+      writeAll(fds[1], &g.indexOrigin, sizeof g.indexOrigin);
+      writeAll(fds[1], &g.indexToWorld, sizeof g.indexToWorld);
+      writeAll(fds[1], &g.maxValue, sizeof g.maxValue);
+      const uint64_t active = g.activeVoxels;
+      writeAll(fds[1], &active, sizeof active);
+      writeAll(fds[1], g.values.data(), g.values.size() * sizeof(float));
+    } else {
+      writeString(fds[1], field);
+      writeString(fds[1], message);
+    }
+    ::close(fds[1]);
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string bytes;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(s.timeLimitSeconds);
+  bool timedOut = false;
+  char buffer[1 << 16];
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timedOut = true;
+      break;
+    }
+    pollfd p{fds[0], POLLIN, 0};
+    const int r = ::poll(&p, 1, int(std::min<long long>(left.count(), 1000)));
+    if (r < 0 && errno == EINTR) continue;
+    if (r == 0) continue;
+    const ssize_t n = ::read(fds[0], buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    bytes.append(buffer, size_t(n));
+  }
+  ::close(fds[0]);
+  if (timedOut) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (timedOut) refuse("reading it took longer than " + std::to_string(int(s.timeLimitSeconds)) + " s");
+  if (WIFSIGNALED(status)) refuse(std::string("OpenVDB crashed reading it: ") + strsignal(WTERMSIG(status)));
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    refuse("OpenVDB failed reading it (the reader exited with status " + std::to_string(WEXITSTATUS(status)) + ")");
+  ReplyReader in(std::move(bytes));
+  Reply tag{};
+  if (!in.read(&tag, 1)) refuse("the reader stopped without an answer");
+  if (tag == Reply::Grid) {
+    DensityGrid g;
+    uint64_t active = 0;
+    if (!in.read(&g.size, sizeof g.size) || !in.read(&g.indexOrigin, sizeof g.indexOrigin) ||
+        !in.read(&g.indexToWorld, sizeof g.indexToWorld) || !in.read(&g.maxValue, sizeof g.maxValue) ||
+        !in.read(&active, sizeof active))
+      refuse("the reader's answer was cut short");
+    g.activeVoxels = size_t(active);
+    g.values.resize(size_t(g.size.x) * size_t(g.size.y) * size_t(g.size.z));
+    if (!in.read(g.values.data(), g.values.size() * sizeof(float))) refuse("the reader's answer was cut short");
+    return g;
+  }
+  std::string field, message;
+  if (!in.string(field) || !in.string(message)) refuse("the reader's answer was cut short");
+  if (tag == Reply::Refused) throw InputError(s.sceneFile, s.jsonPath + field, message);
+  refuse(message);
+  return {};  // not reached
+}
+}  // namespace
+
+DensityGrid loadDensityGrid(const VdbSource& s) {
+  if (!std::filesystem::exists(s.file))
+    throw InputError(s.sceneFile, s.jsonPath + "/vdb", "no such file " + s.file.string());
+  if (const std::string bad = checkVdbStructure(s.file); !bad.empty())
+    throw InputError(s.sceneFile, s.jsonPath + "/vdb",
+                     s.file.string() + " is not an OpenVDB file manylights can read (" + bad + ")");
+  return readInChild(s);
 }
 
 void writeVdbGrid(const std::filesystem::path& file, const std::string& gridName, glm::ivec3 size,

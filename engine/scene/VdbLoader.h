@@ -17,8 +17,12 @@ struct VdbSource {
   bool convertSdfToFog = false;  // a level set is refused unless this asks for OpenVDB's sdfToFogVolume
   // For messages: the scene file and the JSON path of the medium ("/media/0").
   std::string sceneFile, jsonPath;
+  // The file is read by OpenVDB in a child process (see loadDensityGrid); one that takes longer is refused.
+  double timeLimitSeconds = 120.0;
 };
 
+// Checks the file's structure (scene/VdbHeader.h), then reads the grid with OpenVDB in a child process (fork), so
+// that a damaged file which makes OpenVDB crash, read out of bounds or hang is refused with an InputError instead.
 // Reads the grid's active voxels into a dense grid with one voxel of zero padding (DensityGrid in Scene.h); the
 // grid's index-to-world transform is its own (linear maps only). Errors: missing file, not a VDB file, no grid of
 // that name (the message lists the grids the file has), not a scalar float grid, a level set without

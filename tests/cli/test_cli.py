@@ -43,6 +43,9 @@ class BadInput(unittest.TestCase):
         bad_dir = os.path.join(SRC, "tests", "bad_input")
         files = sorted(f for f in os.listdir(bad_dir) if f.startswith("scene_") and f.endswith(".json"))
         self.assertGreater(len(files), 20)
+        with open(os.path.join(bad_dir, "expected_errors.json")) as f:
+            expected = {k: v for k, v in json.load(f).items() if not k.startswith("_")}
+        self.assertFalse(set(expected) - set(files), "expected_errors.json names files that do not exist")
         with tempfile.TemporaryDirectory() as tmp:
             for name in files:
                 out = os.path.join(tmp, name + ".exr")
@@ -51,6 +54,8 @@ class BadInput(unittest.TestCase):
                     self.assertEqual(r.returncode, 2, r.stderr)
                     self.assertIn(name, r.stderr)
                     self.assertEqual(len([l for l in r.stderr.splitlines() if l.startswith("error:")]), 1, r.stderr)
+                    for fragment in expected.get(name, []):
+                        self.assertIn(fragment, r.stderr)
                     self.assertFalse(os.path.exists(out))
                     self.assertFalse(os.path.exists(out + ".tmp"))
 

@@ -45,6 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto file = ml::fuzz::writeFile("input.vdb", data, size);
   return ml::fuzz::runOne("fuzz_vdb", [&] {
     ml::VdbSource source{file, "density", true, "fuzz.json", "/media/0"};
+    source.timeLimitSeconds = 8.0;  // below libFuzzer's -timeout=10, so a slow read is a refusal the target sees
     (void)ml::loadDensityGrid(source);
   });
 }
