@@ -42,3 +42,11 @@ add_test(NAME cli.GoldenBackend
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_golden_backend.py $<TARGET_FILE:manylights>
                  ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli.GoldenBackend PROPERTIES LABELS cli TIMEOUT 300)
+
+# Every setting at its limits and scene values at their extremes (tests/cli/test_limits.py): exit 0 with every EXR
+# channel finite, exit 2 naming the setting, or (settings that size GPU memory) exit 1 saying the frame does not fit.
+# The tables land in <build>/limits-out/limits_*.md.
+foreach(limits_case Settings SceneValues)
+  ml_add_venv_test(limits.${limits_case} limits 3000 ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_limits.py
+                   $<TARGET_FILE:manylights> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/limits-out ${limits_case})
+endforeach()

@@ -1,5 +1,7 @@
 #include "gl/Debug.h"
 
+#include <cstring>
+
 #include <atomic>
 
 #include "core/Error.h"
@@ -14,7 +16,10 @@ std::atomic<size_t> gErrorCount{0};
 void GLAPIENTRY onDebugMessage(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei,
                                const GLchar* message, const void*) {
   (void)source;
-  if (type == GL_DEBUG_TYPE_ERROR) {
+  if (type == GL_DEBUG_TYPE_ERROR && std::strstr(message, "GL_OUT_OF_MEMORY")) {
+    // gl::checkAllocation (gl/Memory.h) turns it into one OutOfMemory naming the allocation and the setting.
+    logDebug("GL error (id ", id, "): ", message);
+  } else if (type == GL_DEBUG_TYPE_ERROR) {
     ++gErrorCount;
     logError("GL error (id ", id, "): ", message);
   } else if (severity == GL_DEBUG_SEVERITY_HIGH || severity == GL_DEBUG_SEVERITY_MEDIUM) {

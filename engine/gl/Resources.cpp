@@ -6,6 +6,7 @@
 
 #include "core/Error.h"
 #include "gl/Gl.h"
+#include "gl/Memory.h"
 #include "gl/State.h"
 
 namespace ml::gl {
@@ -38,6 +39,34 @@ FormatInfo info(Format f) {
 
 int channelCount(Format f) { return info(f).channels; }
 
+namespace {
+int bytesPerTexel(Format f) {
+  switch (f) {
+    case Format::R16F: return 2;
+    case Format::RGBA16F: return 8;
+    case Format::RG32F: return 8;
+    case Format::RGB32F: return 12;
+    case Format::RGBA32F: return 16;
+    default: return 4;
+  }
+}
+// Bytes of a texture with a mip chain of `levels` (each level max(1, size >> l) on every axis).
+uint64_t textureBytes(Format f, int w, int h, int layersOrDepth, bool is3D, int levels) {
+  uint64_t total = 0;
+  for (int l = 0; l < std::max(levels, 1); ++l) {
+    const uint64_t lw = uint64_t(std::max(1, w >> l)), lh = uint64_t(std::max(1, h >> l));
+    const uint64_t ld = is3D ? uint64_t(std::max(1, layersOrDepth >> l)) : uint64_t(std::max(1, layersOrDepth));
+    total += lw * lh * ld * uint64_t(bytesPerTexel(f));
+  }
+  return total;
+}
+std::string textureWhat(Format f, int w, int h, int d) {
+  std::string s = std::to_string(w) + "x" + std::to_string(h);
+  if (d > 1) s += "x" + std::to_string(d);
+  return s + " " + formatName(f);
+}
+}  // namespace
+
 const char* formatName(Format f) {
   switch (f) {
     case Format::R32F: return "r32f";
@@ -62,17 +91,31 @@ uint64_t nextTextureSerial() {
 
 // ---- Buffer ----
 Buffer::Buffer(size_t bytes, const void* data, const std::string& text) : mSize(bytes) {
+  const std::string what = "buffer of " + std::to_string(bytes) + " bytes";
+  reserveMemory(bytes, text, what);
   glCreateBuffers(1, &mId);
   glNamedBufferStorage(mId, GLsizeiptr(bytes ? bytes : 4), data, GL_DYNAMIC_STORAGE_BIT | GL_MAP_READ_BIT);
   label(GL_BUFFER, mId, text);
+  try {
+    checkAllocation(bytes, text, what);
+  } catch (...) {
+    glDeleteBuffers(1, &mId);
+    throw;
+  }
 }
 Buffer::~Buffer() {
-  if (mId) glDeleteBuffers(1, &mId);
+  if (mId) {
+    glDeleteBuffers(1, &mId);
+    releaseMemory(mSize);
+  }
 }
 Buffer::Buffer(Buffer&& o) noexcept : mId(std::exchange(o.mId, 0)), mSize(std::exchange(o.mSize, 0)) {}
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
   if (this != &o) {
-    if (mId) glDeleteBuffers(1, &mId);
+    if (mId) {
+      glDeleteBuffers(1, &mId);
+      releaseMemory(mSize);
+    }
     mId = std::exchange(o.mId, 0);
     mSize = std::exchange(o.mSize, 0);
   }
@@ -102,8 +145,11 @@ Texture::Texture(Format format, int width, int height, int layers, Filter filter
   glCreateTextures(mTarget, 1, &mId);
   mSerial = nextTextureSerial();
   const FormatInfo fi = info(format);
-  if (layers > 0) glTextureStorage3D(mId, 1, fi.internal, width, height, layers);
-  else glTextureStorage2D(mId, 1, fi.internal, width, height);
+  allocate(textureBytes(format, width, height, layers, false, 1), text, textureWhat(format, width, height, layers),
+           [&] {
+             if (layers > 0) glTextureStorage3D(mId, 1, fi.internal, width, height, layers);
+             else glTextureStorage2D(mId, 1, fi.internal, width, height);
+           });
   const GLint f = filter == Filter::Linear ? GL_LINEAR : GL_NEAREST;
   glTextureParameteri(mId, GL_TEXTURE_MIN_FILTER, f);
   glTextureParameteri(mId, GL_TEXTURE_MAG_FILTER, f);
@@ -121,7 +167,8 @@ Texture Texture::createMipmapped2D(Format format, int width, int height, int lev
   t.mTarget = GL_TEXTURE_2D;
   glCreateTextures(GL_TEXTURE_2D, 1, &t.mId);
   t.mSerial = nextTextureSerial();
-  glTextureStorage2D(t.mId, levels, info(format).internal, width, height);
+  t.allocate(textureBytes(format, width, height, 1, false, levels), text, textureWhat(format, width, height, 1),
+             [&] { glTextureStorage2D(t.mId, levels, info(format).internal, width, height); });
   glTextureParameteri(t.mId, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
   glTextureParameteri(t.mId, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTextureParameteri(t.mId, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -138,7 +185,8 @@ Texture Texture::create1D(Format format, int width, Filter filter, const std::st
   t.mTarget = GL_TEXTURE_1D;
   glCreateTextures(GL_TEXTURE_1D, 1, &t.mId);
   t.mSerial = nextTextureSerial();
-  glTextureStorage1D(t.mId, 1, info(format).internal, width);
+  t.allocate(textureBytes(format, width, 1, 1, false, 1), text, textureWhat(format, width, 1, 1),
+             [&] { glTextureStorage1D(t.mId, 1, info(format).internal, width); });
   const GLint f = filter == Filter::Linear ? GL_LINEAR : GL_NEAREST;
   glTextureParameteri(t.mId, GL_TEXTURE_MIN_FILTER, f);
   glTextureParameteri(t.mId, GL_TEXTURE_MAG_FILTER, f);
@@ -157,7 +205,8 @@ Texture Texture::create3D(Format format, int width, int height, int depth, Filte
   t.mTarget = GL_TEXTURE_3D;
   glCreateTextures(GL_TEXTURE_3D, 1, &t.mId);
   t.mSerial = nextTextureSerial();
-  glTextureStorage3D(t.mId, std::max(levels, 1), info(format).internal, width, height, depth);
+  t.allocate(textureBytes(format, width, height, depth, true, levels), text, textureWhat(format, width, height, depth),
+             [&] { glTextureStorage3D(t.mId, std::max(levels, 1), info(format).internal, width, height, depth); });
   const GLint f = filter == Filter::Linear ? GL_LINEAR : GL_NEAREST;
   const GLint minFilter = levels > 1 ? (filter == Filter::Linear ? GL_LINEAR_MIPMAP_LINEAR : GL_NEAREST_MIPMAP_NEAREST) : f;
   glTextureParameteri(t.mId, GL_TEXTURE_MIN_FILTER, minFilter);
@@ -169,8 +218,32 @@ Texture Texture::create3D(Format format, int width, int height, int depth, Filte
   return t;
 }
 
+void Texture::allocate(uint64_t bytes, const std::string& text, const std::string& what,
+                       const std::function<void()>& storage) {
+  try {
+    reserveMemory(bytes, text, what);
+  } catch (...) {
+    glDeleteTextures(1, &mId);
+    mId = 0;
+    throw;
+  }
+  mBytes = bytes;
+  storage();
+  try {
+    checkAllocation(bytes, text, what);
+  } catch (...) {
+    glDeleteTextures(1, &mId);
+    mId = 0;
+    mBytes = 0;
+    throw;
+  }
+}
+
 Texture::~Texture() {
-  if (mId) glDeleteTextures(1, &mId);
+  if (mId) {
+    glDeleteTextures(1, &mId);
+    releaseMemory(mBytes);
+  }
 }
 Texture::Texture(Texture&& o) noexcept
     : mId(std::exchange(o.mId, 0)),
@@ -180,11 +253,16 @@ Texture::Texture(Texture&& o) noexcept
       mHeight(o.mHeight),
       mLayers(o.mLayers),
       mDepth(o.mDepth),
-      mSerial(std::exchange(o.mSerial, 0)) {}
+      mSerial(std::exchange(o.mSerial, 0)),
+      mBytes(std::exchange(o.mBytes, 0)) {}
 Texture& Texture::operator=(Texture&& o) noexcept {
   if (this != &o) {
-    if (mId) glDeleteTextures(1, &mId);
+    if (mId) {
+      glDeleteTextures(1, &mId);
+      releaseMemory(mBytes);
+    }
     mId = std::exchange(o.mId, 0);
+    mBytes = std::exchange(o.mBytes, 0);
     mTarget = o.mTarget;
     mFormat = o.mFormat;
     mWidth = o.mWidth;

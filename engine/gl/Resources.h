@@ -1,6 +1,8 @@
 #pragma once
-// RAII wrappers for GL objects (direct state access, GL 4.5). Move-only; destroyed with their owner.
+// RAII wrappers for GL objects (direct state access, GL 4.5). Move-only; destroyed with their owner. Textures and
+// buffers are counted against the GPU memory budget (gl/Memory.h): creating one past it throws gl::OutOfMemory.
 #include <cstddef>
+#include <functional>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -87,6 +89,10 @@ class Texture {
   Format mFormat = Format::RGBA8;
   int mWidth = 0, mHeight = 0, mLayers = 0, mDepth = 0;
   uint64_t mSerial = 0;
+  uint64_t mBytes = 0;  // counted by gl/Memory.h
+  // Counts the bytes against the GPU memory budget, runs the glTextureStorage call, checks GL_OUT_OF_MEMORY.
+  void allocate(uint64_t bytes, const std::string& label, const std::string& what,
+                const std::function<void()>& storage);
 };
 
 class Framebuffer {

@@ -1,5 +1,7 @@
 #include "render/Renderer.h"
 
+#include "gl/Memory.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -177,7 +179,40 @@ void Renderer::runPass(size_t index, const FrameContext& context) {
   if (gl::validation()) gl::checkBindingsClear("after pass \"" + name + "\"");
 }
 
+std::string Renderer::memoryHint(const std::string& label) const {
+  for (const GraphPass& p : mGraph.passes)
+    for (const OutputDesc& o : p.descriptor->outputs) {
+      if (o.name != label) continue;
+      switch (o.size.kind) {
+        case SizeRule::Kind::Screen: return "render.size";
+        case SizeRule::Kind::Setting:
+          return o.size.setting + (o.size.layerPerSpotLight ? " (one layer per spot light)" : "");
+        case SizeRule::Kind::Fixed: break;
+        case SizeRule::Kind::ByPass: return "the settings of pass " + p.descriptor->name + " (" + o.size.why + ")";
+      }
+    }
+  // Not a declared output: a pass's own texture or buffer, labelled "<pass>.<what>"; or the scene's geometry.
+  const std::string prefix = label.substr(0, label.find_first_of(". "));
+  for (const GraphPass& p : mGraph.passes)
+    if (p.descriptor->name == prefix) {
+      std::string list;
+      for (const std::string& k : builtinPasses().settingsOf(*p.descriptor)) list += (list.empty() ? "" : ", ") + k;
+      return "the settings of pass " + prefix + (list.empty() ? "" : " (" + list + ")");
+    }
+  return "render.size or the scene's size";
+}
+
 FrameTimings Renderer::render(const Camera& camera, unsigned frameIndex, double timeSeconds) {
+  try {
+    return renderFrame(camera, frameIndex, timeSeconds);
+  } catch (const gl::OutOfMemory& e) {
+    mNeedsSetup = true;
+    throw RuntimeError(std::string(e.what()) + "; the frame does not fit the device's memory: lower " +
+                       memoryHint(e.label()));
+  }
+}
+
+FrameTimings Renderer::renderFrame(const Camera& camera, unsigned frameIndex, double timeSeconds) {
   const auto cpuStart = std::chrono::steady_clock::now();
   mCamera = cameraMatrices(camera, size(), mGpuScene->bounds());
   if (size() != mSetupSize) mNeedsSetup = true;

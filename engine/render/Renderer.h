@@ -70,6 +70,9 @@ class Renderer {
 
  private:
   void buildPasses();
+  FrameTimings renderFrame(const Camera& camera, unsigned frameIndex, double timeSeconds);
+  // The setting that sizes the GL object `label` (for out-of-memory messages).
+  std::string memoryHint(const std::string& label) const;
   // (Re)allocates the outputs whose size the descriptors give (Screen, Fixed, Setting) and puts them in
   // mResources; returns whether anything was reallocated.
   bool allocateOutputs();

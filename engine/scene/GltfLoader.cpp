@@ -337,14 +337,19 @@ class GltfReader {
              (gm.name.empty() ? "material" + std::to_string(gltfMaterial) : gm.name);
     const auto& f = gm.pbrMetallicRoughness.baseColorFactor;
     if (f.size() >= 3) m.albedo = glm::clamp(glm::vec3(f[0], f[1], f[2]), 0.0f, 1.0f);
-    glm::vec3 emission(0.0f);
+    glm::dvec3 emission(0.0);
     if (gm.emissiveFactor.size() == 3)
-      emission = glm::vec3(gm.emissiveFactor[0], gm.emissiveFactor[1], gm.emissiveFactor[2]);
+      emission = glm::dvec3(gm.emissiveFactor[0], gm.emissiveFactor[1], gm.emissiveFactor[2]);
     if (auto it = gm.extensions.find("KHR_materials_emissive_strength"); it != gm.extensions.end()) {
       if (it->second.Has("emissiveStrength") && it->second.Get("emissiveStrength").IsNumber())
-        emission *= float(it->second.Get("emissiveStrength").GetNumberAsDouble());
+        emission *= it->second.Get("emissiveStrength").GetNumberAsDouble();
     }
-    m.emission = glm::max(emission, glm::vec3(0.0f));
+    for (int k = 0; k < 3; ++k)
+      if (!(emission[k] <= kMaxLightValue))
+        throw InputError(mFile, "/materials/" + std::to_string(gltfMaterial),
+                         "emissiveFactor x emissiveStrength must be at most 1e30 (the frame's 32-bit floats would "
+                         "overflow), got " + std::to_string(emission[k]));
+    m.emission = glm::max(glm::vec3(emission), glm::vec3(0.0f));
     const tinygltf::TextureInfo& base = gm.pbrMetallicRoughness.baseColorTexture;
     if (base.index >= 0) {
       if (base.texCoord != 0)

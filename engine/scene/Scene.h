@@ -56,6 +56,11 @@ struct SpotLight {
 // padding on every side (so that trilinear interpolation fades to the background at the box's faces, as OpenVDB's
 // does). Voxel (i, j, k) is centred at index coordinate `indexOrigin + (i, j, k)`; `indexToWorld` takes index
 // coordinates to world space (the VDB's own transform, then the medium's object transform).
+// The brightest light intensity (W/sr) and emitted radiance a scene may give: the frame computes in 32-bit floats
+// (largest 3.4e38), and a radiance is an intensity times a geometry term (up to 1/d² unclamped), so 1e30 leaves a
+// factor of 3e8 before anything overflows to Inf (and Inf − Inf to NaN in the residual).
+inline constexpr double kMaxLightValue = 1e30;
+
 struct DensityGrid {
   glm::ivec3 size{0};
   std::vector<float> values;

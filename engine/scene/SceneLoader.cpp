@@ -131,6 +131,9 @@ class SceneParser {
         mat.emission = e->asVec3();
         for (size_t k = 0; k < 3; ++k) {
           if (mat.emission[int(k)] < 0.0f) e->at(k).fail("emission must be >= 0");
+          if (e->at(k).asNumber() > kMaxLightValue)
+            e->at(k).fail("emission must be at most 1e30 (the frame's 32-bit floats would overflow), got " +
+                          formatNumber(e->at(k).asNumber()));
         }
       }
       mMaterialIndex[name] = int(mScene.materials.size());
@@ -301,6 +304,9 @@ class SceneParser {
     light.intensity = intensity.asVec3();
     for (size_t k = 0; k < 3; ++k) {
       if (light.intensity[int(k)] < 0.0f) intensity.at(k).fail("intensity must be >= 0");
+      if (intensity.at(k).asNumber() > kMaxLightValue)
+        intensity.at(k).fail("intensity must be at most 1e30 (the frame's 32-bit floats would overflow), got " +
+                             formatNumber(intensity.at(k).asNumber()));
     }
     const JsonReader cutoff = l.at("cutoff_angle_deg");
     const double c = cutoff.asNumber();

@@ -27,7 +27,7 @@ PassDescriptor GBufferPass::describe() {
       {"gbuffer.albedo", ResourceKind::Texture2D, gl::Format::RGBA16F, SizeRule::screen(), "diffuse albedo",
        LayerInfo{"albedo", {"R", "G", "B", "A"}, "diffuse albedo (linear, base colour texture applied)"},
        {{"albedo", ML_VIEW_RADIANCE, '4', "albedo"}}},
-      {"gbuffer.emission", ResourceKind::Texture2D, gl::Format::RGBA16F, SizeRule::screen(), "emitted radiance",
+      {"gbuffer.emission", ResourceKind::Texture2D, gl::Format::RGBA32F, SizeRule::screen(), "emitted radiance",
        LayerInfo{"emission", {"R", "G", "B", "A"}, "emitted radiance of the surface seen in each pixel"},
        {{"emission", ML_VIEW_RADIANCE, '3', "emitted radiance"}}},
       {"gbuffer.depth", ResourceKind::Texture2D, gl::Format::R32F, SizeRule::screen(), "view depth (m)",
