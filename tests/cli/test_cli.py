@@ -187,6 +187,66 @@ class Capture(unittest.TestCase):
             self.assertIn("gpu_ms.direct", rows[0])
 
 
+class Determinism(unittest.TestCase):
+    """Bit-identical EXRs: the same command twice; EGL and OSMesa; a capture's frames in either order."""
+
+    SMOKE = ["--size", "48x48", "--set", "vpl_sample.count=64"]
+    SPOT = ["--size", "48x48", "--set", "vpl_sample.count=64", "--set", "vpl_gather.visibility=ism",
+            "--set", "ssbc.iterations=2", "--set", "vpl_sample.bounce_visibility=ism"]
+
+    def render_bytes(self, tmp, name, scene, args):
+        out = os.path.join(tmp, name + ".exr")
+        r = run("render", os.path.join(SRC, "scenes", scene), "-o", out, "--set", "output.exr_pixel_type=float",
+                *args)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(out, "rb") as f:
+            return f.read()
+
+    def test_same_command_twice(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            for scene, args in (("cornell_smoke.json", self.SMOKE), ("cornell_spot.json", self.SPOT)):
+                with self.subTest(scene=scene):
+                    a = self.render_bytes(tmp, "a", scene, args)
+                    b = self.render_bytes(tmp, "b", scene, args)
+                    self.assertEqual(a, b, scene + ": two runs of the same command differ")
+
+    def test_egl_and_osmesa_agree(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            for scene, args in (("cornell_smoke.json", self.SMOKE), ("cornell_spot.json", self.SPOT)):
+                with self.subTest(scene=scene):
+                    a = self.render_bytes(tmp, "egl", scene, args + ["--gl", "egl"])
+                    b = self.render_bytes(tmp, "osmesa", scene, args + ["--gl", "osmesa"])
+                    self.assertEqual(a, b, scene + ": EGL and OSMesa give different EXRs")
+
+    def test_capture_frames_do_not_depend_on_order(self):
+        """Frames with different cameras, times and settings (VPL counts, visibility, the medium's VPLs), rendered
+        forwards and backwards in one process each: every frame's EXR is the same file."""
+        frames = [
+            {"name": "a"},
+            {"name": "b", "camera": {"position": [0.6, 1.2, 3.5]}, "time": 2.5,
+             "settings": {"vpl_sample.count": 32, "vpl_gather.visibility": "ism"}},
+            {"name": "c", "settings": {"ssbc.iterations": 1, "media_vpl.enabled": False}},
+            {"name": "d", "time": 0.25, "settings": {"vpl_sample.count": 96, "vpl_sample.seed": 7}},
+        ]
+        with tempfile.TemporaryDirectory() as tmp:
+            outs = {}
+            for order, fr in (("forward", frames), ("backward", frames[::-1])):
+                body = {"scene": os.path.relpath(os.path.join(SRC, "scenes", "cornell_smoke.json"), tmp),
+                        "settings": {"render.size": [40, 40], "vpl_sample.count": 64,
+                                     "output.exr_pixel_type": "float"},
+                        "outputs": ["exr"], "frames": fr}
+                path = os.path.join(tmp, order + ".json")
+                with open(path, "w") as f:
+                    json.dump(body, f)
+                outs[order] = os.path.join(tmp, order)
+                r = run("capture", path, "-o", outs[order])
+                self.assertEqual(r.returncode, 0, r.stderr)
+            for f in frames:
+                with open(os.path.join(outs["forward"], f["name"] + ".exr"), "rb") as fa, \
+                        open(os.path.join(outs["backward"], f["name"] + ".exr"), "rb") as fb:
+                    self.assertEqual(fa.read(), fb.read(), "frame %s depends on the frames before it" % f["name"])
+
+
 class Golden(unittest.TestCase):
     def test_failure_writes_evidence(self):
         """A visible change must fail the golden check and leave test, reference and difference images."""

@@ -41,7 +41,11 @@ run_target() {
   mkdir -p "$corpus/$t" "$build/fuzz-artifacts/$t"
   [ -f "$corpus/seeds/$t.dict" ] && dict=(-dict="$corpus/seeds/$t.dict")
   set +e
-  "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 \
+  # fuzz_vdb reads each file in a child process (VdbLoader.cpp): libFuzzer's per-malloc limit would fire inside the
+  # child (whose failure is the parent's refusal, as in the program), so only the parent's RSS is limited there.
+  local malloc_limit=2048
+  [ "$t" = vdb ] && malloc_limit=1048576
+  "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=$malloc_limit \
     -max_len=1048576 -print_final_stats=1 -artifact_prefix="$build/fuzz-artifacts/$t/" "${dict[@]}" \
     "$corpus/$t" "$corpus/seeds/$t" > "$log" 2>&1
   local rc=$?
