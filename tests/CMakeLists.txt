@@ -50,3 +50,10 @@ foreach(limits_case Settings SceneValues)
   ml_add_venv_test(limits.${limits_case} limits 3000 ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_limits.py
                    $<TARGET_FILE:manylights> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/limits-out ${limits_case})
 endforeach()
+
+# A generated 5-million-triangle scene loads and renders at 256x256 (scripts/bench_memory.py; peak RSS printed,
+# at most 8 GiB). Run the script with its default counts for the scaling table.
+add_test(NAME memory.Scene5M
+         COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/scripts/bench_memory.py -o ${CMAKE_BINARY_DIR}/memory-out
+                 --exe $<TARGET_FILE:manylights> --triangles 5000000 --max-rss-gib 8)
+set_tests_properties(memory.Scene5M PROPERTIES LABELS memory TIMEOUT 900)
