@@ -292,6 +292,7 @@ int viewCommand(int argc, char** argv) {
   int frames = 0;
   size_t nextScriptedKey = 0;
   double titleTimer = 0.0;
+  bool minimised = false;
   while (!window.shouldClose()) {
     window.pollEvents();
     const auto now = std::chrono::steady_clock::now();
@@ -314,7 +315,18 @@ int viewCommand(int argc, char** argv) {
     if (move != glm::vec3(0.0f)) fly.move(move);
 
     const glm::ivec2 fb = window.framebufferSize();
-    if (fb.x > 0 && fb.y > 0 && fb != settings.getInt2("render.size"))
+    if (fb.x <= 0 || fb.y <= 0 || window.iconified()) {
+      // Minimised (a 0x0 framebuffer on some platforms): nothing to render or present; wait for the window to
+      // come back instead of spinning. Counted towards --frames so that a scripted run still ends.
+      if (!minimised) logInfo("viewer: window minimised (framebuffer ", fb.x, "x", fb.y, "), not rendering");
+      minimised = true;
+      window.waitEvents(0.1);
+      if (maxFrames > 0 && ++frames >= maxFrames) break;
+      continue;
+    }
+    if (minimised) logInfo("viewer: window restored (framebuffer ", fb.x, "x", fb.y, ")");
+    minimised = false;
+    if (fb != settings.getInt2("render.size"))
       setSetting("render.size", nlohmann::json::array({fb.x, fb.y}));
     if (nextScriptedKey < scriptedKeys.size()) handleKey(scriptedKeys[nextScriptedKey++]);
     FrameTimings t;

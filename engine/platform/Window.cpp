@@ -55,6 +55,8 @@ bool Window::shouldClose() const { return glfwWindowShouldClose(mWindow); }
 void Window::requestClose() { glfwSetWindowShouldClose(mWindow, GLFW_TRUE); }
 void Window::swapBuffers() { glfwSwapBuffers(mWindow); }
 void Window::pollEvents() { glfwPollEvents(); }
+void Window::waitEvents(double timeoutSeconds) { glfwWaitEventsTimeout(timeoutSeconds); }
+bool Window::iconified() const { return glfwGetWindowAttrib(mWindow, GLFW_ICONIFIED) == GLFW_TRUE; }
 void Window::setTitle(const std::string& title) { glfwSetWindowTitle(mWindow, title.c_str()); }
 glm::ivec2 Window::framebufferSize() const {
   int w = 0, h = 0;

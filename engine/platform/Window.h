@@ -26,6 +26,9 @@ class Window final : public GlContext {
   void requestClose();
   void swapBuffers();
   void pollEvents();
+  // Sleeps until an event arrives or the timeout passes (a minimised window: nothing to draw).
+  void waitEvents(double timeoutSeconds);
+  bool iconified() const;
   void setTitle(const std::string& title);
   glm::ivec2 framebufferSize() const;
 

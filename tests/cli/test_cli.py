@@ -305,6 +305,43 @@ class Viewer(unittest.TestCase):
         self.assertEqual(bad.returncode, 2, bad.stderr)
         self.assertIn("--keys", bad.stderr)
 
+    def test_survives_1x1_minimise_and_unmap(self):
+        """Driven by xdotool as a person would: the window resized to 1x1 (the frame renders at 1x1), a minimise
+        request, unmapped and mapped again, resized back, then Esc. The viewer keeps rendering and exits 0.
+        (Xvfb runs no window manager, so the minimise request changes nothing there; the viewer's 0x0-framebuffer
+        path, which waits instead of rendering, is what a real desktop's minimise reaches.)"""
+        for tool in ("xvfb-run", "xdotool"):
+            if shutil.which(tool) is None:
+                self.fail(tool + " is missing (scripts/deps-debian.txt installs it)")
+        script = r"""
+set -u
+"$EXE" view "$SCENE" --size 96x96 --set vpl_sample.count=64 2> "$LOG" &
+pid=$!
+wid=$(timeout 120 xdotool search --sync --onlyvisible --name manylights | head -1)
+[ -n "$wid" ] || { kill $pid; exit 3; }
+sleep 2
+xdotool windowsize "$wid" 1 1; sleep 3
+xdotool getwindowgeometry "$wid"
+xdotool windowminimize "$wid"; sleep 2
+xdotool windowunmap "$wid"; sleep 2
+xdotool windowmap "$wid"; sleep 1
+xdotool windowsize "$wid" 120 90; sleep 3
+xdotool windowfocus "$wid"; sleep 0.5
+xdotool key Escape
+wait $pid
+"""
+        with tempfile.TemporaryDirectory() as tmp:
+            log = os.path.join(tmp, "viewer.log")
+            env = dict(os.environ, EXE=EXE, SCENE=os.path.join(SRC, "scenes", "cornell_spot.json"), LOG=log)
+            r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 640x480x24", "bash", "-c", script],
+                               capture_output=True, text=True, timeout=300, env=env)
+            with open(log) as f:
+                viewer = f.read()
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr + viewer)
+            self.assertIn("Geometry: 1x1", r.stdout)
+            self.assertRegex(viewer, r"viewer: [1-9][0-9]* frame\(s\)")
+            self.assertNotIn("error", viewer)
+
     def test_vpl_overlay_draws_on_the_display_image_only(self):
         scene = os.path.join(SRC, "scenes", "cornell_spot.json")
         with tempfile.TemporaryDirectory() as tmp:
