@@ -1,6 +1,6 @@
 # Command-line, golden and viewer tests (driven through the executable, as users and CI do).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(cli_case BadInput Render Capture Determinism Golden Viewer)
+foreach(cli_case BadInput Render Capture Determinism Memory Golden Viewer)
   add_test(NAME cli.${cli_case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py $<TARGET_FILE:manylights>
                    ${CMAKE_SOURCE_DIR} ${cli_case})

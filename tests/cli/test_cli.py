@@ -247,6 +247,44 @@ class Determinism(unittest.TestCase):
                     self.assertEqual(fa.read(), fb.read(), "frame %s depends on the frames before it" % f["name"])
 
 
+class Memory(unittest.TestCase):
+    """A frame that does not fit the device's memory: exit 1, one error naming the allocation and the setting to
+    lower, no output file (engine/gl/Memory.h). MANYLIGHTS_GPU_MEMORY_MB sets the budget, so the test does not
+    depend on this machine's memory; render.size at its largest is also run against the real budget."""
+
+    def check(self, args, fragments, budget_mb=None, may_fit=False):
+        env = dict(os.environ, MANYLIGHTS_NO_PROGRESS="1")
+        if budget_mb is not None:
+            env["MANYLIGHTS_GPU_MEMORY_MB"] = str(budget_mb)
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "x.exr")
+            r = subprocess.run([EXE, "render", os.path.join(SRC, "scenes", "cornell_spot.json"), "-o", out, *args],
+                               capture_output=True, text=True, timeout=600, env=env)
+            if may_fit and r.returncode == 0:
+                return  # a device with room for it (not llvmpipe: it refuses a 4 GiB texture)
+            self.assertEqual(r.returncode, 1, r.stderr)
+            errors = [l for l in r.stderr.splitlines() if l.startswith("error:")]
+            self.assertEqual(len(errors), 1, r.stderr)
+            for f in ["out of GPU memory", "does not fit the device's memory"] + fragments:
+                self.assertIn(f, errors[0])
+            self.assertFalse(os.path.exists(out))
+
+    def test_budget_names_the_setting(self):
+        cases = [
+            (["--size", "4096x4096"], ["gbuffer.", "lower render.size"]),
+            (["--size", "64x64", "--set", "light_shadow.resolution=8192"],
+             ["light_shadow.distance (8192x8192 r32f, 256.0 MiB)", "lower light_shadow.resolution"]),
+            (["--size", "64x64", "--set", "vpl_gather.visibility=ism", "--set", "ism.tile_size=128",
+              "--set", "vpl_sample.count=16384"], ["ism.atlas", "ism.tile_size"]),
+        ]
+        for args, fragments in cases:
+            with self.subTest(args=args):
+                self.check(args, fragments, budget_mb=200)
+
+    def test_largest_size_against_the_device(self):
+        self.check(["--size", "16384x16384", "--set", "vpl_sample.count=16"], ["lower render.size"], may_fit=True)
+
+
 class Golden(unittest.TestCase):
     def test_failure_writes_evidence(self):
         """A visible change must fail the golden check and leave test, reference and difference images."""
