@@ -15,7 +15,14 @@ file(GLOB ML_CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp)
 ml_module(ml_core SOURCES ${ML_CORE_SOURCES} DEPS nlohmann_json::nlohmann_json glm::glm)
 
 file(GLOB ML_SCENE_SOURCES CONFIGURE_DEPENDS scene/*.cpp)
-ml_module(ml_scene SOURCES ${ML_SCENE_SOURCES} DEPS ml_core TinyGLTF::TinyGLTF OpenVDB::openvdb)
+if(MANYLIGHTS_FUZZ)
+  # tinygltf from its header, instrumented (scene/fuzz/TinyGltfImplementation.cpp), instead of the shared library.
+  list(APPEND ML_SCENE_SOURCES scene/fuzz/TinyGltfImplementation.cpp)
+  ml_module(ml_scene SOURCES ${ML_SCENE_SOURCES} DEPS ml_core OpenVDB::openvdb ${STB_LIBRARY})
+  target_include_directories(ml_scene SYSTEM PRIVATE /usr/include/stb)
+else()
+  ml_module(ml_scene SOURCES ${ML_SCENE_SOURCES} DEPS ml_core TinyGLTF::TinyGLTF OpenVDB::openvdb)
+endif()
 if(MANYLIGHTS_FUZZ)
   # oneTBB's concurrent_hash_map (inlined from OpenVDB's headers) casts sentinel integers to pointers: the alignment
   # check stays on but recoverable in this file, so tests/fuzz/ubsan.supp can silence exactly those reports.
