@@ -16,9 +16,10 @@ targets=("$@")
 build="${FUZZ_BUILD_DIR:-$root/build-fuzz}"
 case "$build" in /*) ;; *) build="$root/$build" ;; esac
 
+mkdir -p "$build"
 CC=clang-16 CXX=clang++-16 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DMANYLIGHTS_FUZZ=ON -DMANYLIGHTS_BUILD_TESTS=OFF > "$build.configure.log" 2>&1 ||
-  { cat "$build.configure.log"; exit 1; }
+  -DMANYLIGHTS_FUZZ=ON -DMANYLIGHTS_BUILD_TESTS=OFF > "$build/configure.log" 2>&1 ||
+  { cat "$build/configure.log"; exit 1; }
 exe="${MANYLIGHTS_EXE:-}"
 extra=()
 [ -n "$exe" ] && [ -x "$exe" ] || { exe="$build/app/manylights"; extra=(manylights); }
