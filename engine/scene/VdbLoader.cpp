@@ -180,6 +180,14 @@ class ReplyReader {
   size_t mPos = 0;
 };
 
+// Resident memory of a process (0 when it cannot be read).
+uint64_t residentBytes(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/statm");
+  uint64_t pages = 0, resident = 0;
+  if (!(in >> pages >> resident)) return 0;
+  return resident * uint64_t(::sysconf(_SC_PAGESIZE));
+}
+
 extern "C" void __sanitizer_set_death_callback(void (*)(void)) __attribute__((weak));
 
 // OpenVDB trusts the files it reads: a damaged one can make it read past a buffer (fuzz_vdb found a heap overflow
@@ -247,7 +255,14 @@ DensityGrid readInChild(const VdbSource& s) {
   ::close(fds[1]);
   std::string bytes;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(s.timeLimitSeconds);
-  bool timedOut = false;
+  // A damaged file can also make OpenVDB allocate without end (a root node declaring billions of children: 20 GB
+  // for a 10 KB file, found by fuzz_vdb). The child's resident memory is watched while it reads: more than the
+  // largest dense grid read (1 GiB), room for OpenVDB's tree and 16 bytes per byte of the file, above what it
+  // started with (the parent's pages it shares), and it is stopped.
+  const uint64_t memoryLimit = (uint64_t(3) << 29) + 16 * uint64_t(std::filesystem::file_size(s.file));
+  const uint64_t memoryStart = residentBytes(pid);
+  bool timedOut = false, tooLarge = false;
+  uint64_t memoryPeak = 0;
   char buffer[1 << 16];
   for (;;) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
@@ -255,8 +270,14 @@ DensityGrid readInChild(const VdbSource& s) {
       timedOut = true;
       break;
     }
+    const uint64_t resident = residentBytes(pid);
+    memoryPeak = std::max(memoryPeak, resident > memoryStart ? resident - memoryStart : 0);
+    if (memoryPeak > memoryLimit) {
+      tooLarge = true;
+      break;
+    }
     pollfd p{fds[0], POLLIN, 0};
-    const int r = ::poll(&p, 1, int(std::min<long long>(left.count(), 1000)));
+    const int r = ::poll(&p, 1, int(std::min<long long>(left.count(), 20)));
     if (r < 0 && errno == EINTR) continue;
     if (r == 0) continue;
     const ssize_t n = ::read(fds[0], buffer, sizeof buffer);
@@ -265,11 +286,14 @@ DensityGrid readInChild(const VdbSource& s) {
     bytes.append(buffer, size_t(n));
   }
   ::close(fds[0]);
-  if (timedOut) ::kill(pid, SIGKILL);
+  if (timedOut || tooLarge) ::kill(pid, SIGKILL);
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   if (timedOut) refuse("reading it took longer than " + std::to_string(int(s.timeLimitSeconds)) + " s");
+  if (tooLarge)
+    refuse("reading it needed more than " + std::to_string(memoryLimit >> 20) + " MiB of memory for a " +
+           std::to_string(std::filesystem::file_size(s.file)) + "-byte file");
   if (WIFSIGNALED(status)) refuse(std::string("OpenVDB crashed reading it: ") + strsignal(WTERMSIG(status)));
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     refuse("OpenVDB failed reading it (the reader exited with status " + std::to_string(WEXITSTATUS(status)) + ")");
