@@ -201,6 +201,9 @@ DensityGrid readInChild(const VdbSource& s) {
     throw InputError(s.sceneFile, s.jsonPath + "/vdb",
                      s.file.string() + " is not an OpenVDB file manylights can read (" + why + ")");
   };
+  // OpenVDB's type registries are filled here, once, so that each child starts with them (registering starts no
+  // threads; the child's TBB work runs in its own one-thread arena).
+  initializeOnce();
   int fds[2];
   if (::pipe(fds) != 0) throw RuntimeError(std::string("pipe: ") + std::strerror(errno));
   std::fflush(nullptr);
