@@ -5,7 +5,8 @@
 
 Settings: generated from the settings registry (`manylights settings --json`). tests/limits/scene.json (64x64, 16
 VPLs; a spot light, an emissive quad, a sphere and the smoke medium, so that every pass of the frame runs) is rendered
-with one setting changed at a time: each numeric setting at its minimum and at its maximum ("inf" where the range
+with one setting changed at a time (with the setting that makes it read, where one must: ENABLED_BY, e.g. ism.* under
+vpl_gather.visibility=ism): each numeric setting at its minimum and at its maximum ("inf" where the range
 reaches it), every value of an int with listed values, every enum value, both values of a bool, render.size at
 1x1 and at its largest. SceneValues: the same scene with one scene value at an extreme: light intensity and material
 emission 0, 1e-30 and 1e30, object scales 1e-4 and 1e4, albedo 0 and 1, the camera's field of view near 0 and near
@@ -41,6 +42,17 @@ import OpenEXR  # noqa: E402
 BASE = ["--set", "output.exr_pixel_type=float"]
 TIMEOUT_S = 600
 # Settings whose largest value is allowed to exceed the device's memory (exit 1 with a message naming the setting).
+# Settings read only when another one selects their pass or branch: rendered with that one set too, so that the
+# value is used (one setting at a time would otherwise leave e.g. every ism.* setting unread under exact visibility).
+ENABLED_BY = {
+    "ism.": ["vpl_gather.visibility=ism"],
+    "epipolar.": ["media.integrator=epipolar"],
+    "media.vpl_transmittance_tile": ["media.vpl_transmittance=atlas"],
+    "media.shadow_step": ["media.transmittance=raymarch"],
+    "ssbc.": ["ssbc.iterations=1"],
+    "vpl_sample.bounce_points": ["vpl_sample.bounce_visibility=ism"],
+    "vpl_overlay.point_size": ["vpl_overlay.show=true"],
+}
 MEMORY_SIZED = {"render.size", "light_shadow.resolution", "rsm.resolution", "avsm.resolution",
                 "shadow_exact.resolution", "vpl_sample.count", "ism.tile_size", "media.max_resolution",
                 "vpl_sample.bounce_resolution", "media.vpl_transmittance_tile", "ism.points_per_map",
@@ -125,8 +137,13 @@ def settings_cases(exe, only):
         key = spec["key"]
         if only and key not in only:
             continue
+        enable = []
+        for prefix, sets in ENABLED_BY.items():
+            if key.startswith(prefix) and not any(x.startswith(key + "=") for x in sets):
+                for x in sets:
+                    enable += ["--set", x]
         for v in setting_values(spec):
-            cases.append((key, value_text(v), ["--set", "%s=%s" % (key, value_text(v))], [key],
+            cases.append((key, value_text(v), enable + ["--set", "%s=%s" % (key, value_text(v))], [key],
                           key in MEMORY_SIZED))
     return cases
 
