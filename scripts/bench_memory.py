@@ -6,8 +6,9 @@
 
 Each scene is a room (scenes/cornell_spot.json's walls and spot light) holding a `scatter` of icospheres
 (subdivisions 5: 20,480 triangles each) whose count gives N triangles. One `manylights render` per scene at --size
-(default 256x256; 64 VPLs with imperfect shadow maps: the exact hemicube maps would rasterise every triangle 5 times
-per VPL, a cost of the visibility method, not of the scene's memory), timed, with its peak resident set size taken
+(default 256x256; 64 VPLs with imperfect shadow maps and imperfect further-bounce RSMs: the exact hemicube maps and
+the triangle bounce RSMs rasterise every triangle 5 times per VPL and once per bounce source, 115 s of a 121 s frame
+at 5 M triangles, a cost of those methods, not of the scene's memory), timed, with its peak resident set size taken
 from the kernel (wait4's ru_maxrss) and the stats JSON's triangle count. Prints a table (triangles, seconds, peak
 RSS, bytes per triangle above the smallest scene) and writes DIR/memory.csv. Exit 1 when a render fails or, with
 --max-rss-gib, when a peak passes that limit. Standard library only.
@@ -67,7 +68,8 @@ def main():
         scene_file.write_text(json.dumps(scene, indent=1))
         exr, stats = a.out / ("render_%d.exr" % tris), a.out / ("stats_%d.json" % tris)
         cmd = [a.exe, "render", str(scene_file), "-o", str(exr), "--stats", str(stats), "--size", a.size,
-               "--set", "vpl_sample.count=64", "--set", "vpl_gather.visibility=ism"]
+               "--set", "vpl_sample.count=64", "--set", "vpl_gather.visibility=ism",
+               "--set", "vpl_sample.bounce_visibility=ism"]
         for s in a.set:
             cmd += ["--set", s]
         rc, secs, rss, err = run_measured(cmd)
