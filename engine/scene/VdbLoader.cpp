@@ -262,7 +262,9 @@ DensityGrid readInChild(const VdbSource& s) {
   // for a 10 KB file, found by fuzz_vdb). The child's resident memory is watched while it reads: more than the
   // largest dense grid read (1 GiB), room for OpenVDB's tree and 16 bytes per byte of the file, above what it
   // started with (the parent's pages it shares), and it is stopped.
-  const uint64_t memoryLimit = (uint64_t(3) << 29) + 16 * uint64_t(std::filesystem::file_size(s.file));
+  const uint64_t memoryLimit = s.memoryLimitBytes
+                                   ? s.memoryLimitBytes
+                                   : (uint64_t(3) << 29) + 16 * uint64_t(std::filesystem::file_size(s.file));
   const uint64_t memoryStart = residentBytes(pid);
   bool timedOut = false, tooLarge = false;
   uint64_t memoryPeak = 0;

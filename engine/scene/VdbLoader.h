@@ -1,6 +1,7 @@
 #pragma once
 // OpenVDB grids as dense density grids (the only file that includes OpenVDB is VdbLoader.cpp: it takes ~30 s to
 // compile). Bad input is an InputError naming the scene file and the JSON path of the medium's field.
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -19,6 +20,8 @@ struct VdbSource {
   std::string sceneFile, jsonPath;
   // The file is read by OpenVDB in a child process (see loadDensityGrid); one that takes longer is refused.
   double timeLimitSeconds = 120.0;
+  // ... and one whose memory grows past this (0: 1.5 GiB + 16 bytes per byte of the file) is stopped and refused.
+  uint64_t memoryLimitBytes = 0;
 };
 
 // Checks the file's structure (scene/VdbHeader.h), then reads the grid with OpenVDB in a child process (fork), so

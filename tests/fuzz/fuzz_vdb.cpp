@@ -45,7 +45,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto file = ml::fuzz::writeFile("input.vdb", data, size);
   return ml::fuzz::runOne("fuzz_vdb", [&] {
     ml::VdbSource source{file, "density", true, "fuzz.json", "/media/0"};
-    source.timeLimitSeconds = 8.0;  // below libFuzzer's -timeout=10, so a slow read is a refusal the target sees
+    // Well below libFuzzer's -timeout=10: a reader stopped for its time or memory still has to be torn down (an
+    // ASan process of a gigabyte and more takes seconds on a loaded machine), and that must fit too.
+    source.timeLimitSeconds = 4.0;
+    source.memoryLimitBytes = uint64_t(512) << 20;
     (void)ml::loadDensityGrid(source);
   });
 }
