@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "FuzzSupport.h"
+#include "render/BuiltinProperties.h"
 #include "scene/VdbLoader.h"
 
 namespace ml::fuzz {
@@ -28,6 +29,15 @@ inline void writeFixtures() {
     return true;
   }();
   (void)done;
+}
+
+// LLVMFuzzerInitialize of the targets that load scenes and captures: quiet logs, the fixtures, the settings registry
+// built once outside the measured inputs.
+inline int initializeSceneTarget() {
+  quietLogs();
+  writeFixtures();
+  (void)ml::builtinProperties();
+  return 0;
 }
 
 }  // namespace ml::fuzz

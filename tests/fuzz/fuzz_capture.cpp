@@ -3,12 +3,7 @@
 #include "FuzzFixtures.h"
 #include "render/BuiltinProperties.h"
 
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  ml::fuzz::quietLogs();
-  ml::fuzz::writeFixtures();
-  (void)ml::builtinProperties();
-  return 0;
-}
+extern "C" int LLVMFuzzerInitialize(int*, char***) { return ml::fuzz::initializeSceneTarget(); }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto file = ml::fuzz::writeFile("input.json", data, size);
