@@ -128,6 +128,11 @@ void Buffer::update(size_t offset, size_t bytes, const void* data) {
 void Buffer::read(size_t offset, size_t bytes, void* out) const {
   glGetNamedBufferSubData(mId, GLintptr(offset), GLsizeiptr(bytes), out);
 }
+void Buffer::copyFrom(const Buffer& source, size_t sourceOffset, size_t offset, size_t bytes) {
+  if (bytes == 0) return;
+  if (offset + bytes > mSize || sourceOffset + bytes > source.mSize) throw RuntimeError("buffer copy out of range");
+  glCopyNamedBufferSubData(source.mId, mId, GLintptr(sourceOffset), GLintptr(offset), GLsizeiptr(bytes));
+}
 void Buffer::bindUniform(unsigned binding) const {
   glBindBufferBase(GL_UNIFORM_BUFFER, binding, mId);
   noteBinding(BindingKind::UniformBuffer, binding);

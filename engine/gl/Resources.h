@@ -24,6 +24,8 @@ class Buffer {
 
   void update(size_t offset, size_t bytes, const void* data);
   void read(size_t offset, size_t bytes, void* out) const;
+  // GPU-side copy of `bytes` from `source` at `sourceOffset` to this buffer at `offset`.
+  void copyFrom(const Buffer& source, size_t sourceOffset, size_t offset, size_t bytes);
   void bindUniform(unsigned binding) const;
   void bindStorage(unsigned binding) const;
   Handle id() const { return mId; }

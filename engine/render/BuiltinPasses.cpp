@@ -4,6 +4,7 @@
 #include "passes/avsm/AvsmPass.h"
 #include "passes/composite/CompositePass.h"
 #include "passes/direct/DirectPass.h"
+#include "passes/emitters/EmittersPass.h"
 #include "passes/gbuffer/GBufferPass.h"
 #include "passes/ism/IsmPass.h"
 #include "passes/light_shadow/LightShadowPass.h"
@@ -34,6 +35,7 @@ PassRegistry& registry() {
     p.add(AvsmPass::describe());
     p.add(DirectPass::describe());
     p.add(RsmPass::describe());
+    p.add(EmittersPass::describe());
     p.add(VplSamplePass::describe());
     p.add(VplTransmittancePass::describe());
     p.add(ShadowExactPass::describe());

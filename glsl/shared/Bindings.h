@@ -33,6 +33,7 @@
 #define ML_UNIT_COMPOSITE_MEDIA_SINGLE 13
 #define ML_UNIT_COMPOSITE_MEDIA_MULTIPLE 14
 #define ML_UNIT_COMPOSITE_MEDIA_COMPENSATION 15
+#define ML_UNIT_COMPOSITE_EMITTER_DIRECT 16  // (composite binds no RSM)
 // ssbc's sum of its iterations (8..11; ssbc and composite are different programs).
 #define ML_UNIT_SSBC_ITERATION_FIRST 8
 #define ML_SSBC_MAX_ITERATIONS 4
@@ -44,11 +45,12 @@
 #define ML_UNIT_VPL_SHADOW 19      // shadow_exact.atlas
 #define ML_UNIT_GATHER_BOUNDED 20  // vpl_gather's raw (interleaved) sums
 #define ML_UNIT_GATHER_RESIDUAL 21
+#define ML_UNIT_GATHER_EMITTER 16  // (vpl_gather's resolve binds no RSM)
 #define ML_UNIT_SSBC_AREA 22      // Σ dA·position, Σ dA
 #define ML_UNIT_SSBC_NORMAL 23    // Σ dA·normal, bounding radius
 #define ML_UNIT_SSBC_SHAPE 24     // min/max view depth, smooth flag, covered pixels
 #define ML_UNIT_SSBC_RADIANCE 25  // Σ dA·L, -
-#define ML_UNIT_SSBC_INPUT 26     // radiance inputs (26, 27)
+#define ML_UNIT_SSBC_INPUT 26     // radiance inputs (26, 27, 28: ssbc binds no ISM atlas)
 #define ML_UNIT_ISM_ATLAS 28      // ism.atlas in vpl_gather
 // vpl_transmittance.a / .b in the VPL gathers (vpl_gather, media_vpl, media_compensation); only ssbc, which
 // reads neither, uses these two units for its own textures.

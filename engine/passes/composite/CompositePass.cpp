@@ -17,6 +17,7 @@ const std::vector<CompositePass::Term>& CompositePass::terms() {
       {"media_single.radiance", ML_UNIT_COMPOSITE_MEDIA_SINGLE, ML_COMPOSITE_MEDIA_SINGLE},
       {"media_vpl.radiance", ML_UNIT_COMPOSITE_MEDIA_MULTIPLE, ML_COMPOSITE_MEDIA_MULTIPLE},
       {"media_compensation.radiance", ML_UNIT_COMPOSITE_MEDIA_COMPENSATION, ML_COMPOSITE_MEDIA_COMPENSATION},
+      {"vpl_gather.emitter_direct", ML_UNIT_COMPOSITE_EMITTER_DIRECT, ML_COMPOSITE_EMITTER_DIRECT},
   };
   return t;
 }
@@ -24,14 +25,16 @@ const std::vector<CompositePass::Term>& CompositePass::terms() {
 PassDescriptor CompositePass::describe() {
   PassDescriptor d;
   d.name = "composite";
-  d.summary = "combined = emission + T_cam · (direct + indirect + compensation) + media (absent terms: 0, T_cam: 1)";
+  d.summary = "combined = emission + T_cam · (direct + emitter_direct + indirect + compensation) + media (absent terms: 0, "
+              "T_cam: 1)";
   d.create = [] { return std::make_unique<CompositePass>(); };
   d.inputs.push_back({"gbuffer.position"});  // w: coverage, the alpha of combined
   for (const Term& t : terms()) d.inputs.push_back({t.resource, ResourceKind::Texture2D, true});
   d.outputs = {{"composite.combined", ResourceKind::Texture2D, gl::Format::RGBA32F, SizeRule::screen(),
                 "the radiance of the frame",
                 LayerInfo{"combined", {"R", "G", "B", "A"},
-                          "everything the frame computes: emission + T_cam (direct + indirect + compensation) + media; "
+                          "everything the frame computes: emission + T_cam (direct + emitter_direct + indirect + compensation) + "
+                          "media; "
                           "A = coverage"},
                 {{"combined", ML_VIEW_RADIANCE, '1', "the radiance of the frame"}}}};
   return d;

@@ -21,7 +21,7 @@ PassDescriptor RsmPass::describe() {
     r.addInt("rsm.resolution", 256, 8, 4096, "texels",
              "width and height of each spot light's reflective shadow map (VPLs are drawn from its texels)");
   };
-  d.enabled = indirectLightEnabled;
+  d.enabled = spotVplsEnabled;
   d.inputs = mediumInputs();  // VPLs behind smoke are dimmed
   const SizeRule size = SizeRule::fromSetting("rsm.resolution", true);
   d.outputs = {

@@ -5,6 +5,7 @@
 
 #include "gl/State.h"
 #include "passes/common/Predicates.h"
+#include "passes/common/VplSlots.h"
 #include "shared/Views.h"
 #include "shared/Bindings.h"
 #include "shared/Ssbc.h"
@@ -29,8 +30,11 @@ PassDescriptor SsbcPass::describe() {
   d.create = [] { return std::make_unique<SsbcPass>(); };
   d.registerSettings = [](PropertyRegistry& r, const PassRegistry&) { registerSettings(r); };
   d.enabled = [](const Scene& scene, const Settings& s) { return indirectLightEnabled(scene, s) && needed(s); };
-  d.inputs = {{"gbuffer.position"}, {"gbuffer.normal"},  {"gbuffer.albedo"},
-              {"gbuffer.depth"},    {"direct.radiance"}, {"vpl_gather.indirect"}};
+  // The bracket T L_e + T_b L^: direct light from the spot lights (when the scene has any), from the emitters,
+  // and the bounded indirect light.
+  d.inputs = {{"gbuffer.position"}, {"gbuffer.normal"}, {"gbuffer.albedo"}, {"gbuffer.depth"},
+              {"direct.radiance", ResourceKind::Texture2D, true}, {"vpl_gather.indirect"},
+              {"vpl_gather.emitter_direct"}};
   auto screen = [](const char* name, const char* meaning, LayerInfo layer, ViewInfo view) {
     return OutputDesc{name, ResourceKind::Texture2D, gl::Format::RGBA32F, SizeRule::screen(), meaning, layer, {view}};
   };
@@ -195,9 +199,14 @@ void SsbcPass::execute(const FrameContext& c) {
     mRadiance0.set("uSize", mSize);
     mArea.bind(ML_UNIT_SSBC_AREA);
     if (k == 0) {
-      c.resources.get("direct.radiance").bind(ML_UNIT_SSBC_INPUT);
-      c.resources.get("vpl_gather.indirect").bind(ML_UNIT_SSBC_INPUT + 1);
-      mRadiance0.set("uInputs", 2);
+      // Inputs 0 and 1 always (a black one when there is no spot light), input 2 only with emitters, so a scene
+      // without them sums the same two terms as before.
+      c.resources.get("vpl_gather.indirect").bind(ML_UNIT_SSBC_INPUT);
+      c.resources.get(c.resources.has("direct.radiance") ? "direct.radiance" : "vpl_gather.emitter_direct")
+          .bind(ML_UNIT_SSBC_INPUT + 1);
+      const bool both = c.resources.has("direct.radiance") && emitterVplCount(c.scene, c.settings) > 0;
+      if (both) c.resources.get("vpl_gather.emitter_direct").bind(ML_UNIT_SSBC_INPUT + 2);
+      mRadiance0.set("uInputs", both ? 3 : 2);
     } else {
       colour(c, k - 1).bind(ML_UNIT_SSBC_INPUT);
       mRadiance0.set("uInputs", 1);

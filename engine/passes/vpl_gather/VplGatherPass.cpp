@@ -39,6 +39,13 @@ PassDescriptor VplGatherPass::describe() {
        LayerInfo{"residual", {"R", "G", "B", "A"},
                  "what the bound removed, Σ ρ/π · Φ_i/π · max(G − b, 0) · V; indirect(b) + residual(b) = indirect(∞)"},
        {{"residual", ML_VIEW_RADIANCE, '9', "what the bound removed"}}},
+      {"vpl_gather.emitter_direct", ResourceKind::Texture2D, gl::Format::RGBA32F, SizeRule::screen(),
+       "bounded direct light from emissive surfaces",
+       LayerInfo{"emitter_direct", {"R", "G", "B", "A"},
+                 "direct light from emissive surfaces (the emitter VPLs' share of the gather), Σ ρ/π · Φ_i/π · "
+                 "min(G, b) · V over emitter VPLs; not in `direct` (spot lights) nor in `indirect`; zeros without "
+                 "emitters"},
+       {{"emitter_direct", ML_VIEW_RADIANCE, '2', "bounded direct light from emissive surfaces"}}},
   };
   return d;
 }
@@ -57,15 +64,17 @@ void VplGatherPass::registerSettings(PropertyRegistry& r) {
              "neighbours whose normals differ by more than this angle are not blurred together");
 }
 
-void VplGatherPass::TwoTargets::resize(glm::ivec2 s, const std::string& label) {
+void VplGatherPass::RawTargets::resize(glm::ivec2 s, const std::string& label) {
   if (s == size) return;
   size = s;
   first = gl::Texture(gl::Format::RGBA32F, s.x, s.y, 0, gl::Filter::Nearest, label + ".bounded");
   second = gl::Texture(gl::Format::RGBA32F, s.x, s.y, 0, gl::Filter::Nearest, label + ".residual");
+  third = gl::Texture(gl::Format::RGBA32F, s.x, s.y, 0, gl::Filter::Nearest, label + ".emitter");
   framebuffer = gl::Framebuffer(label);
   framebuffer.attach(first, 0);
   framebuffer.attach(second, 1);
-  framebuffer.finish(2, label);
+  framebuffer.attach(third, 2);
+  framebuffer.finish(3, label);
 }
 
 VplGatherPass::VplGatherPass()
@@ -100,13 +109,15 @@ void VplGatherPass::execute(const FrameContext& c) {
 
   mRaw.first.bind(ML_UNIT_GATHER_BOUNDED);
   mRaw.second.bind(ML_UNIT_GATHER_RESIDUAL);
+  mRaw.third.bind(ML_UNIT_GATHER_EMITTER);
   mResolve.use();
   mResolve.set("uInterleave", k);
   mResolve.set("uDepthTolerance", c.settings.getFloat("vpl_gather.blur_depth_tolerance"));
   mResolve.set("uCosNormalTolerance",
                float(std::cos(glm::radians(double(c.settings.getFloat("vpl_gather.blur_normal_tolerance_deg"))))));
-  mOut.get({&c.resources.get("vpl_gather.indirect"), &c.resources.get("vpl_gather.residual")}, nullptr,
-           "vpl_gather.out")
+  mOut.get({&c.resources.get("vpl_gather.indirect"), &c.resources.get("vpl_gather.residual"),
+            &c.resources.get("vpl_gather.emitter_direct")},
+           nullptr, "vpl_gather.out")
       .bind();
   gl::drawFullscreenTriangle();
 }

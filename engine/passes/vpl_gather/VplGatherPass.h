@@ -1,8 +1,9 @@
 #pragma once
 // vpl_gather: deferred VPL lighting with the bounded geometry term (engine/README.md, Formulas) and interleaved sampling with a
 // geometry-aware blur [Seg06]. Reads the G-buffer, vpl_sample.vpls and (visibility = exact) shadow_exact.atlas;
-// writes vpl_gather.indirect (T_b L^, EXR layer "indirect") and vpl_gather.residual (the max(G − b, 0) part that
-// clamping removes, EXR layer "residual").
+// writes vpl_gather.indirect (T_b L^, EXR layer "indirect"), vpl_gather.residual (the max(G − b, 0) part that
+// clamping removes, EXR layer "residual") and vpl_gather.emitter_direct (the emitter VPLs' bounded share: direct light
+// from emissive surfaces, EXR layer "emitter_direct").
 #include "gl/Program.h"
 #include "passes/Pass.h"
 #include "passes/common/ScreenTarget.h"
@@ -20,15 +21,15 @@ class VplGatherPass final : public Pass {
   bool reloadShaders() override { return mGather.reload() && mResolve.reload(); }
 
  private:
-  struct TwoTargets {
-    gl::Texture first, second;
+  struct RawTargets {
+    gl::Texture first, second, third;
     gl::Framebuffer framebuffer;
     glm::ivec2 size{0};
     void resize(glm::ivec2 s, const std::string& label);
   };
   gl::Program mGather, mResolve;
-  TwoTargets mRaw;
-  TargetFramebuffer mOut;  // the renderer's vpl_gather.indirect and vpl_gather.residual
+  RawTargets mRaw;
+  TargetFramebuffer mOut;  // the renderer's vpl_gather.indirect, .residual and .emitter_direct
   std::string mVisibility;
 };
 

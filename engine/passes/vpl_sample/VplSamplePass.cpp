@@ -12,7 +12,9 @@
 #include "passes/common/ManyLightMath.h"
 #include "passes/common/Predicates.h"
 #include "passes/common/VplSlots.h"
+#include "passes/emitters/EmitterSampling.h"
 #include "passes/ism/IsmPointSet.h"
+#include "scene/SpotFalloff.h"
 #include "shared/Bindings.h"
 #include "shared/Vpl.h"
 
@@ -47,16 +49,18 @@ PassDescriptor VplSamplePass::describe() {
   d.create = [] { return std::make_unique<VplSamplePass>(); };
   d.registerSettings = [](PropertyRegistry& r, const PassRegistry&) { registerSettings(r); };
   d.enabled = indirectLightEnabled;
-  d.inputs = {{"rsm.position", ResourceKind::Texture2DArray},
-              {"rsm.normal", ResourceKind::Texture2DArray},
-              {"rsm.flux", ResourceKind::Texture2DArray}};
+  // The spot lights' RSMs start paths where the scene has spot lights; the emitter VPLs where it has emitters.
+  d.inputs = {{"rsm.position", ResourceKind::Texture2DArray, true},
+              {"rsm.normal", ResourceKind::Texture2DArray, true},
+              {"rsm.flux", ResourceKind::Texture2DArray, true},
+              {"emitters.vpls", ResourceKind::Buffer, true, Access::Storage}};
   // Further bounces pass through the medium: τ between a source VPL and what its bounce RSM sees.
   for (const InputDesc& in : mediumGridInputs()) d.inputs.push_back(in);
   d.outputs = {
       {"vpl_sample.vpls", ResourceKind::Buffer, gl::Format::RGBA32F,
        SizeRule::bytes(sizeof(gpu::VplGpu) * ML_MAX_VPL_SLOTS),
        "the VPL list (shared/Vpl.h: position + bounce, normal, flux): vpl_sample.count surface VPLs bounce by bounce, "
-       "then (with a medium) two slots per walk VPL",
+       "then (with emitters) emitters.count emitter VPLs, then (with a medium) two slots per walk VPL",
        std::nullopt, {}, Access::Storage},
       {"vpl_sample.bounce_flux", ResourceKind::Texture2DArray, gl::Format::RGBA32F,
        SizeRule::byPass("vpl_sample.bounce_resolution² x bounce_sources layers"),
@@ -106,13 +110,16 @@ bool VplSamplePass::reloadShaders() {
 }
 
 void VplSamplePass::setup(const FrameContext& c) {
-  const int rsmResolution = c.resources.get("rsm.flux").width();
-  const int rsmLayers = c.resources.get("rsm.flux").layers();
+  const bool spots = c.resources.has("rsm.flux");
+  const int rsmResolution = spots ? c.resources.get("rsm.flux").width() : 1;
+  const int rsmLayers = spots ? c.resources.get("rsm.flux").layers() : 1;
   const int bounces = c.settings.getInt("vpl_sample.bounces");
   const int bounceResolution = c.settings.getInt("vpl_sample.bounce_resolution");
-  const int bounceLayers = bounces > 1 ? c.settings.getInt("vpl_sample.bounce_sources") : 1;
+  // Further-bounce RSMs: for bounces beyond the first, and for the emitters' first bounce.
+  const bool bounceRsms = bounces > 1 || emitterVplCount(c.scene, c.settings) > 0;
+  const int bounceLayers = bounceRsms ? c.settings.getInt("vpl_sample.bounce_sources") : 1;
   const size_t floats = std::max(pyramidFloats(pyramidSizeFor(rsmResolution), rsmLayers),
-                                 bounces > 1 ? pyramidFloats(pyramidSizeFor(bounceResolution), bounceLayers) : 0);
+                                 bounceRsms ? pyramidFloats(pyramidSizeFor(bounceResolution), bounceLayers) : 0);
   if (mPyramids.size() < floats * sizeof(float))
     mPyramids = gl::Buffer(floats * sizeof(float), nullptr, "vpl_sample weight pyramids");
   mBounce.resize(bounceResolution, bounceLayers, "vpl_sample.bounce");
@@ -120,7 +127,7 @@ void VplSamplePass::setup(const FrameContext& c) {
 }
 
 void VplSamplePass::sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux,
-                               int layers, int count, int first, int bounce, const FrameContext& c) {
+                               int layers, int count, int first, int bounce, int stream, const FrameContext& c) {
   const int resolution = flux.width();
   const int pyramidSize = pyramidSizeFor(resolution);
   const int levels = levelsFor(pyramidSize);
@@ -149,7 +156,7 @@ void VplSamplePass::sampleFrom(const gl::Texture& position, const gl::Texture& n
     gl::memoryBarrierAll();
   }
 
-  const manylight::BounceRandom random = manylight::bounceRandom(uint32_t(c.settings.getInt("vpl_sample.seed")), bounce);
+  const manylight::BounceRandom random = manylight::bounceRandom(uint32_t(c.settings.getInt("vpl_sample.seed")), stream);
   mSample.use();
   mSample.set("uPyramidSize", pyramidSize);
   mSample.set("uLevels", levels);
@@ -266,7 +273,7 @@ void VplSamplePass::splatBounceRsm(int sources, int previousFirst, int previousC
 }
 
 void VplSamplePass::walkMedium(const FrameContext& c) {
-  const int count = c.settings.getInt("vpl_sample.count");
+  const int count = walkVplFirst(c.scene, c.settings);
   const int media = mediaVplCount(c.scene, c.settings);
   if (media == 0) return;
   MediaWalkOptions options;
@@ -309,27 +316,76 @@ void VplSamplePass::walkMedium(const FrameContext& c) {
       .update(size_t(count) * sizeof(gpu::VplGpu), mWalkSlots.size() * sizeof(gpu::VplGpu), mWalkSlots.data());
 }
 
+namespace {
+double luminance(const glm::dvec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+// The random stream of the emitters' first bounce (the spot lights' is bounce 1's).
+constexpr int kEmitterBounceStream = 1000;
+}  // namespace
+
+// How many of the first bounce's VPLs come from the emitters (the rest from the spot lights' RSMs): in proportion
+// to the power each kind of light emits (spot: ∫ I dω; emitters: π Σ L_e A), in luminance.
+int VplSamplePass::emitterShareOfFirstBounce(const FrameContext& c, int firstBounce, bool spots, bool emitters) {
+  if (!emitters) return 0;
+  if (!spots) return firstBounce;
+  if (mPowerScene != &c.scene) {
+    mPowerScene = &c.scene;
+    mEmitterPower = luminance(emittedFlux(collectEmitters(c.scene)));
+  }
+  double spotPower = 0.0;
+  for (const SpotLight& l : c.scene.lights) spotPower += luminance(glm::dvec3(spotTotalPower(l)));
+  const double total = spotPower + mEmitterPower;
+  if (!(total > 0.0) || !std::isfinite(total)) return firstBounce / 2;
+  const int n = int(std::lround(double(firstBounce) * mEmitterPower / total));
+  // Both kinds keep at least one VPL when there are two to share.
+  return firstBounce >= 2 ? std::clamp(n, 1, firstBounce - 1) : std::clamp(n, 0, firstBounce);
+}
+
 void VplSamplePass::execute(const FrameContext& c) {
   walkMedium(c);
   const int total = c.settings.getInt("vpl_sample.count");
   const int bounces = c.settings.getInt("vpl_sample.bounces");
+  const uint32_t seed = uint32_t(c.settings.getInt("vpl_sample.seed"));
+  const bool ismBounces = c.settings.getEnum("vpl_sample.bounce_visibility") == "ism";
   const std::vector<int> counts = manylight::vplCountsPerBounce(total, bounces);
-  const gl::Texture& flux = c.resources.get("rsm.flux");
-  int first = 0;
-  sampleFrom(c.resources.get("rsm.position"), c.resources.get("rsm.normal"), flux, flux.layers(), counts[0], 0, 1,
-             c);
-  for (int b = 1; b < bounces; ++b) {
-    const int previousFirst = first, previousCount = counts[size_t(b - 1)];
-    first += previousCount;
-    if (counts[size_t(b)] == 0) continue;
+  const bool spots = c.resources.has("rsm.flux");
+  const int emitterVpls = emitterVplCount(c.scene, c.settings);
+  const int emitterFirst = emitterVplFirst(c.settings);
+  gl::Buffer& vpls = c.resources.getBuffer("vpl_sample.vpls");
+  if (emitterVpls > 0) {
+    vpls.copyFrom(c.resources.getBuffer("emitters.vpls"), 0, size_t(emitterFirst) * sizeof(gpu::VplGpu),
+                  size_t(emitterVpls) * sizeof(gpu::VplGpu));
+    gl::memoryBarrierAll();
+  }
+  // The first bounce: VPLs on what the spot lights see (their RSMs), then VPLs on what the emitter VPLs see
+  // (further-bounce RSMs rendered from them), one contiguous range the next bounce draws its sources from.
+  const int fromEmitters = emitterShareOfFirstBounce(c, counts[0], spots, emitterVpls > 0);
+  const int fromSpots = counts[0] - fromEmitters;
+  if (spots && fromSpots > 0) {
+    const gl::Texture& flux = c.resources.get("rsm.flux");
+    sampleFrom(c.resources.get("rsm.position"), c.resources.get("rsm.normal"), flux, flux.layers(), fromSpots, 0, 1,
+               1, c);
+  } else if (fromSpots > 0) {
+    // Nothing to sample them from: leave them unused.
+    const std::vector<gpu::VplGpu> unused(size_t(fromSpots), gpu::VplGpu{});
+    vpls.update(0, unused.size() * sizeof(gpu::VplGpu), unused.data());
+  }
+  auto continuePaths = [&](int previousFirst, int previousCount, int count, int first, int bounce, int stream) {
     const int sources = std::min({c.settings.getInt("vpl_sample.bounce_sources"), previousCount, mBounce.layers()});
-    const float offset = manylight::bounceRandom(uint32_t(c.settings.getInt("vpl_sample.seed")), b + 1).sourceOffset;
-    if (c.settings.getEnum("vpl_sample.bounce_visibility") == "ism")
+    const float offset = manylight::bounceRandom(seed, stream).sourceOffset;
+    if (ismBounces)
       splatBounceRsm(sources, previousFirst, previousCount, offset, c);
     else
       renderBounceRsm(sources, previousFirst, previousCount, offset, c);
     gl::resetState();
-    sampleFrom(mBounce.position(), mBounce.normal(), mBounce.flux(), sources, counts[size_t(b)], first, b + 1, c);
+    sampleFrom(mBounce.position(), mBounce.normal(), mBounce.flux(), sources, count, first, bounce, stream, c);
+  };
+  if (fromEmitters > 0) continuePaths(emitterFirst, emitterVpls, fromEmitters, fromSpots, 1, kEmitterBounceStream);
+  int first = 0;
+  for (int b = 1; b < bounces; ++b) {
+    const int previousFirst = first, previousCount = counts[size_t(b - 1)];
+    first += previousCount;
+    if (counts[size_t(b)] == 0) continue;
+    continuePaths(previousFirst, previousCount, counts[size_t(b)], first, b + 1, b + 1);
   }
 }
 

@@ -33,7 +33,8 @@ class VplSamplePass final : public Pass {
   // Builds the weight pyramids of `layers` layers of the RSM in (position, normal, flux) and writes `count`
   // VPLs from index `first` on.
   void sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux, int layers,
-                  int count, int first, int bounce, const FrameContext& c);
+                  int count, int first, int bounce, int stream, const FrameContext& c);
+  int emitterShareOfFirstBounce(const FrameContext& c, int firstBounce, bool spots, bool emitters);
   void renderBounceRsm(int sources, int previousFirst, int previousCount, float offset, const FrameContext& c);
   // bounce_visibility = ism: the same maps splatted from surface points (imperfect RSMs).
   void splatBounceRsm(int sources, int previousFirst, int previousCount, float offset, const FrameContext& c);
@@ -52,6 +53,8 @@ class VplSamplePass final : public Pass {
   const Scene* mWalkScene = nullptr;
   std::vector<float> mWalkKey;
   std::vector<gpu::VplGpu> mWalkSlots;
+  const Scene* mPowerScene = nullptr;
+  double mEmitterPower = 0.0;
 };
 
 }  // namespace ml

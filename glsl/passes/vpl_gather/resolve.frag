@@ -10,6 +10,7 @@ layout(binding = ML_UNIT_GBUFFER_ALBEDO) uniform sampler2D uAlbedo;
 layout(binding = ML_UNIT_SOURCE) uniform sampler2D uViewDepth;
 layout(binding = ML_UNIT_GATHER_BOUNDED) uniform sampler2D uBounded;
 layout(binding = ML_UNIT_GATHER_RESIDUAL) uniform sampler2D uResidual;
+layout(binding = ML_UNIT_GATHER_EMITTER) uniform sampler2D uEmitter;
 
 uniform int uInterleave;
 uniform float uDepthTolerance;  // relative to the pixel's view depth
@@ -17,6 +18,7 @@ uniform float uCosNormalTolerance;
 
 layout(location = 0) out vec4 oIndirect;  // rgb: bounded indirect radiance ρ/π · E_b
 layout(location = 1) out vec4 oResidual;  // rgb: the clamped-away part ρ/π · E_r
+layout(location = 2) out vec4 oEmitter;   // rgb: bounded direct light from the emitter VPLs
 
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);
@@ -25,10 +27,11 @@ void main() {
   vec4 normal = texelFetch(uNormal, pixel, 0);
   oIndirect = vec4(0.0, 0.0, 0.0, 1.0);
   oResidual = vec4(0.0, 0.0, 0.0, 1.0);
+  oEmitter = vec4(0.0, 0.0, 0.0, 1.0);
   if (normal.w == 0.0) return;
   int k = uInterleave;
   int lo = -(k / 2);
-  vec3 bounded = vec3(0.0), residual = vec3(0.0);
+  vec3 bounded = vec3(0.0), residual = vec3(0.0), emitter = vec3(0.0);
   float weight = 0.0;
   for (int dy = lo; dy < lo + k; ++dy) {
     for (int dx = lo; dx < lo + k; ++dx) {
@@ -42,10 +45,12 @@ void main() {
       if (!same) continue;
       bounded += texelFetch(uBounded, q, 0).rgb;
       residual += texelFetch(uResidual, q, 0).rgb;
+      emitter += texelFetch(uEmitter, q, 0).rgb;
       weight += 1.0;
     }
   }
   vec3 albedo = texelFetch(uAlbedo, pixel, 0).rgb * ML_INV_PI;
   oIndirect = vec4(albedo * bounded / weight, 1.0);
   oResidual = vec4(albedo * residual / weight, 1.0);
+  oEmitter = vec4(albedo * emitter / weight, 1.0);
 }
