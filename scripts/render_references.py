@@ -29,7 +29,7 @@ from mltools import ROOT as root  # noqa: E402
 from mltools.sizes import size_arg  # noqa: E402
 
 SCENES = ["cornell_spot", "gltf_suzanne", "gltf_emissive_strength", "gltf_cornell_original", "gltf_cornell_suzanne",
-          "cornell_smoke"]
+          "cornell_smoke", "gltf_cornell_original_emitter", "gltf_cornell_suzanne_emitter"]
 
 
 def size_text(text):
