@@ -34,6 +34,18 @@ std::vector<float> flipRows(const std::vector<float>& in, int width, int height,
     std::copy_n(in.begin() + std::ptrdiff_t(size_t(height - 1 - y) * row), row, out.begin() + std::ptrdiff_t(y * row));
   return out;
 }
+// Scopes of one name added up, in first-seen order (render.samples runs the passes once per sample).
+std::vector<std::pair<std::string, double>> mergeScopes(const std::vector<std::pair<std::string, double>>& in) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const auto& [name, ms] : in) {
+    auto it = std::find_if(out.begin(), out.end(), [&](const auto& p) { return p.first == name; });
+    if (it == out.end())
+      out.emplace_back(name, ms);
+    else
+      it->second += ms;
+  }
+  return out;
+}
 }  // namespace
 
 CameraMatrices cameraMatrices(const Camera& camera, glm::ivec2 size, const Aabb& bounds) {
@@ -221,17 +233,8 @@ FrameTimings Renderer::renderFrame(const Camera& camera, unsigned frameIndex, do
   FrameContext context{mScene, *mGpuScene, mSettings, mCamera, mResources, builtinPasses(), frameIndex, timeSeconds,
                        seed};
 
-  // The frame state every pass sees, uploaded once.
-  gpu::ViewGpu view;
-  view.view = mCamera.view;
-  view.projection = mCamera.projection;
-  view.viewProjection = mCamera.viewProjection;
-  view.inverseViewProjection = mCamera.inverseViewProjection;
-  view.positionNear = glm::vec4(mCamera.position, mCamera.nearPlane);
-  view.forwardFar = glm::vec4(mCamera.forward, mCamera.farPlane);
-  view.sizeFrameSeed = glm::ivec4(mCamera.width, mCamera.height, int(frameIndex), int(seed));
-  view.time = glm::vec4(float(timeSeconds), 0.0f, 0.0f, 0.0f);
-  mViewBlock.update(0, sizeof(view), &view);
+  // The frame state every pass sees, uploaded once (per sample with render.samples).
+  uploadView(mCamera, frameIndex, timeSeconds, seed);
   const gpu::SpotLightBlockGpu lights = spotLightBlock(mScene.lights, mGpuScene->bounds());
   mLightsBlock.update(0, sizeof(lights), &lights);
 
@@ -258,13 +261,17 @@ FrameTimings Renderer::renderFrame(const Camera& camera, unsigned frameIndex, do
     mSetupSize = size();
   }
   mTimer.beginFrame(mFramesRendered);
-  for (size_t i = 0; i < mPasses.size(); ++i) runPass(i, context);
+  const int samples = mSettings.getInt("render.samples");
+  if (samples > 1)
+    renderSamples(samples, frameIndex, timeSeconds, seed);
+  else
+    for (size_t i = 0; i < mPasses.size(); ++i) runPass(i, context);
   mTimer.endFrame();
   ++mFramesRendered;
   if (auto t = mTimer.collect(false)) mLastTimes = std::move(t);
   FrameTimings out;
   if (mLastTimes) {
-    out.passMs = mLastTimes->scopes;
+    out.passMs = mergeScopes(mLastTimes->scopes);
     out.gpuFrame = mLastTimes->frame;
     for (const auto& [name, ms] : out.passMs) out.gpuTotalMs += ms;
   }
@@ -274,11 +281,69 @@ FrameTimings Renderer::renderFrame(const Camera& camera, unsigned frameIndex, do
   return out;
 }
 
+void Renderer::uploadView(const CameraMatrices& camera, unsigned frameIndex, double timeSeconds, unsigned seed) {
+  gpu::ViewGpu view;
+  view.view = camera.view;
+  view.projection = camera.projection;
+  view.viewProjection = camera.viewProjection;
+  view.inverseViewProjection = camera.inverseViewProjection;
+  view.positionNear = glm::vec4(camera.position, camera.nearPlane);
+  view.forwardFar = glm::vec4(camera.forward, camera.farPlane);
+  view.sizeFrameSeed = glm::ivec4(camera.width, camera.height, int(frameIndex), int(seed));
+  view.time = glm::vec4(float(timeSeconds), 0.0f, 0.0f, 0.0f);
+  mViewBlock.update(0, sizeof(view), &view);
+}
+
+void Renderer::renderSamples(int samples, unsigned frameIndex, double timeSeconds, unsigned seed) {
+  if (!mAccumulator) mAccumulator = std::make_unique<Accumulator>();
+  // The passes up to the last one that writes an EXR layer run per sample; the rest (display: tonemap, overlay)
+  // once, on the averages.
+  const std::vector<PassRegistry::Layer> layers = builtinPasses().layers();
+  size_t perSample = 0;
+  for (size_t i = 0; i < mPasses.size(); ++i)
+    for (const OutputDesc& o : mGraph.passes[i].descriptor->outputs)
+      if (o.layer) perSample = i + 1;
+  std::vector<std::pair<std::string, gl::Texture*>> averaged;
+  for (const PassRegistry::Layer& l : layers)
+    if (mResources.has(l.resource)) averaged.emplace_back(l.resource, &mResources.get(l.resource));
+  const bool resample = mSettings.getBool("render.resample_vpls");
+  const int baseSeed = mSettings.getInt("vpl_sample.seed");
+  const glm::ivec2 sz = size();
+  for (int s = 0; s < samples; ++s) {
+    // The projection shifted by the sample's sub-pixel offset: clip x += 2 jx / W · w (and y).
+    const glm::vec2 j = sampleJitter(s, samples, seed);
+    CameraMatrices camera = mCamera;
+    const glm::mat4 shift = glm::translate(glm::mat4(1.0f), glm::vec3(2.0f * j.x / float(sz.x),
+                                                                      2.0f * j.y / float(sz.y), 0.0f));
+    camera.projection = shift * mCamera.projection;
+    camera.viewProjection = camera.projection * camera.view;
+    camera.inverseViewProjection = glm::inverse(camera.viewProjection);
+    Settings sampleSettings = mSettings;
+    if (resample)
+      sampleSettings.set("vpl_sample.seed", int((int64_t(baseSeed) + s) % int64_t(2147483647)), "",
+                         "render.resample_vpls");
+    uploadView(camera, frameIndex, timeSeconds, seed);
+    const FrameContext context{mScene,  *mGpuScene, sampleSettings, camera,     mResources,
+                               builtinPasses(), frameIndex, timeSeconds, seed};
+    for (size_t i = 0; i < perSample; ++i) runPass(i, context);
+    mTimer.begin("render.samples");
+    for (const auto& [name, texture] : averaged) mAccumulator->add(name, *texture, 1.0f / float(samples), s == 0);
+    mTimer.end();
+  }
+  mTimer.begin("render.samples");
+  for (const auto& [name, texture] : averaged) mAccumulator->resolve(name, *texture);
+  mTimer.end();
+  uploadView(mCamera, frameIndex, timeSeconds, seed);
+  const FrameContext context{mScene, *mGpuScene, mSettings, mCamera, mResources, builtinPasses(), frameIndex,
+                             timeSeconds, seed};
+  for (size_t i = perSample; i < mPasses.size(); ++i) runPass(i, context);
+}
+
 FrameTimings Renderer::waitForTimings() {
   if (auto t = mTimer.collect(true)) mLastTimes = std::move(t);
   FrameTimings out;
   if (mLastTimes) {
-    out.passMs = mLastTimes->scopes;
+    out.passMs = mergeScopes(mLastTimes->scopes);
     out.gpuFrame = mLastTimes->frame;
     for (const auto& [name, ms] : out.passMs) out.gpuTotalMs += ms;
   }

@@ -16,6 +16,7 @@
 #include "gl/GpuTimer.h"
 #include "image/Image.h"
 #include "passes/Pass.h"
+#include "passes/accumulate/Accumulator.h"
 #include "passes/common/TargetFramebuffer.h"
 #include "render/RenderGraph.h"
 #include "scene/Scene.h"
@@ -77,6 +78,9 @@ class Renderer {
   // mResources; returns whether anything was reallocated.
   bool allocateOutputs();
   void runPass(size_t index, const FrameContext& context);
+  void uploadView(const CameraMatrices& camera, unsigned frameIndex, double timeSeconds, unsigned seed);
+  // render.samples > 1: the frame rendered N times with sub-pixel jitter, its layers averaged (Accumulator.h).
+  void renderSamples(int samples, unsigned frameIndex, double timeSeconds, unsigned seed);
 
   const Scene& mScene;
   Settings mSettings;
@@ -101,6 +105,7 @@ class Renderer {
   std::optional<gl::TimedFrame> mLastTimes;
   std::chrono::steady_clock::time_point mLastRenderStart{};
   TargetFramebuffer mDisplayFramebuffer;
+  std::unique_ptr<Accumulator> mAccumulator;
 };
 
 }  // namespace ml
