@@ -61,13 +61,14 @@ TECHNIQUES = {
 }
 COMPARISONS = [
     # name, our layers summed, reference depth, what it measures
-    ("direct", ("direct", "emission"), "direct", "direct + seen emission vs reference direct"),
+    ("direct", ("direct", "emission", "emitter_direct"), "direct",
+     "direct (spot lights) + emitter_direct + seen emission vs reference direct"),
     ("full", ("combined",), "full", "combined vs reference full (all bounces)"),
     ("indirect", ("indirect",), "indirect", "indirect vs reference indirect (full - direct)"),
     ("indirect+comp", ("indirect", "compensation"), "indirect",
      "bounded indirect + bias compensation vs reference indirect"),
 ]
-NEEDED_LAYERS = ("combined", "direct", "emission", "normal", "depth")
+NEEDED_LAYERS = ("combined", "direct", "emitter_direct", "emission", "normal", "depth")
 # Comparisons made only for frames that have all their layers (the others are made for every frame).
 OPTIONAL_COMPARISONS = {"indirect", "indirect+comp"}
 CORNER_ANGLE_DEG = 45.0

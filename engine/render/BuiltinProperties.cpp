@@ -13,7 +13,7 @@ PropertyRegistry makeRegistry() {
   PropertyRegistry r;
   r.addInt2("render.size", {512, 512}, 1, 16384, "pixels", "output width and height");
   r.addInt("render.seed", 1, 0, 2147483647, "", "seed of every random choice in a frame (deterministic)");
-  r.addInt("render.samples", 1, 1, 1024, "samples",
+  r.addInt("render.samples", 1, 1, 256, "samples",
            "N: N full frames at stratified sub-pixel positions, every layer averaged in linear light (a box filter "
            "over the pixel, as Mitsuba's box rfilter; N times the cost); 1: one sample at the pixel centre");
   r.addBool("render.resample_vpls", false,

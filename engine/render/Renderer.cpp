@@ -308,6 +308,20 @@ void Renderer::renderSamples(int samples, unsigned frameIndex, double timeSecond
     if (mResources.has(l.resource)) averaged.emplace_back(l.resource, &mResources.get(l.resource));
   const bool resample = mSettings.getBool("render.resample_vpls");
   const int baseSeed = mSettings.getInt("vpl_sample.seed");
+  // Without new VPL sets only what sees the camera changes between samples: passes that write a screen-sized
+  // output or read (through any chain) what such a pass wrote. Shadow maps, RSMs, VPLs and their visibility
+  // maps are rendered for the first sample only.
+  std::vector<bool> perCamera(perSample, false);
+  std::set<std::string> cameraOutputs;
+  for (size_t i = 0; i < perSample; ++i) {
+    const GraphPass& gp = mGraph.passes[i];
+    bool dependent = false;
+    for (const OutputDesc& o : gp.descriptor->outputs) dependent = dependent || o.size.kind == SizeRule::Kind::Screen;
+    for (const InputDesc* in : gp.inputs) dependent = dependent || cameraOutputs.count(in->name) != 0;
+    perCamera[i] = dependent;
+    if (dependent)
+      for (const OutputDesc& o : gp.descriptor->outputs) cameraOutputs.insert(o.name);
+  }
   const glm::ivec2 sz = size();
   for (int s = 0; s < samples; ++s) {
     // The projection shifted by the sample's sub-pixel offset: clip x += 2 jx / W · w (and y).
@@ -325,7 +339,8 @@ void Renderer::renderSamples(int samples, unsigned frameIndex, double timeSecond
     uploadView(camera, frameIndex, timeSeconds, seed);
     const FrameContext context{mScene,  *mGpuScene, sampleSettings, camera,     mResources,
                                builtinPasses(), frameIndex, timeSeconds, seed};
-    for (size_t i = 0; i < perSample; ++i) runPass(i, context);
+    for (size_t i = 0; i < perSample; ++i)
+      if (s == 0 || resample || perCamera[i]) runPass(i, context);
     mTimer.begin("render.samples");
     for (const auto& [name, texture] : averaged) mAccumulator->add(name, *texture, 1.0f / float(samples), s == 0);
     mTimer.end();

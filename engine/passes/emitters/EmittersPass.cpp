@@ -27,7 +27,7 @@ PassDescriptor EmittersPass::describe() {
 void EmittersPass::registerSettings(PropertyRegistry& r) {
   r.addBool("emitters.enabled", true,
             "emissive surfaces light the scene through emitter VPLs (off: they are only seen, as before)");
-  r.addInt("emitters.count", 1024, 1, ML_MAX_EMITTER_VPLS, "VPLs",
+  r.addInt("emitters.count", 256, 1, ML_MAX_EMITTER_VPLS, "VPLs",
            "emitter VPLs per frame on the emissive triangles (direct light from emitters; on top of vpl_sample.count)");
 }
 
