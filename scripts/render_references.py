@@ -29,7 +29,8 @@ from mltools import ROOT as root  # noqa: E402
 from mltools.sizes import size_arg  # noqa: E402
 
 SCENES = ["cornell_spot", "gltf_suzanne", "gltf_emissive_strength", "gltf_cornell_original", "gltf_cornell_suzanne",
-          "cornell_smoke", "gltf_cornell_original_emitter", "gltf_cornell_suzanne_emitter"]
+          "cornell_smoke", "gltf_cornell_original_emitter", "gltf_cornell_suzanne_emitter",
+          "cornell_spot_corner"]
 
 
 def size_text(text):

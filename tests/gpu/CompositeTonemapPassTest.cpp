@@ -1,4 +1,4 @@
-// composite (combined = emission + direct) and tonemap (GPU OpenColorIO shader vs the CPU processor) on a
+// composite (combined = emission + direct + emitter_direct + indirect) and tonemap (GPU OpenColorIO shader vs the CPU processor) on a
 // small scene with emissive surfaces and two spot lights.
 #include <cstdio>
 
@@ -17,20 +17,21 @@ TEST_F(CompositePassGpu, CombinedIsEmissionPlusDirectPlusIndirect) {
   const Scene scene = loadSceneFile(testScene("emissive_spot.json"));
   Renderer renderer(scene, makeSettings(scene, kSize, {"vpl_sample.count=64"}));
   const LayeredImage img =
-      renderLayers(renderer, scene.camera, {"combined", "emission", "direct", "indirect", "albedo"});
+      renderLayers(renderer, scene.camera, {"combined", "emission", "direct", "emitter_direct", "indirect", "albedo"});
   const ImageLayer& combined = layer(img, "combined");
   const ImageLayer& emission = layer(img, "emission");
   const ImageLayer& direct = layer(img, "direct");
   const ImageLayer& indirect = layer(img, "indirect");
+  const ImageLayer& emitterDirect = layer(img, "emitter_direct");
   const ImageLayer& albedo = layer(img, "albedo");
   int emissive = 0, lit = 0, both = 0;
   double maxErr = 0.0;
   for (int y = 0; y < kSize.y; ++y) {
     for (int x = 0; x < kSize.x; ++x) {
       const glm::vec3 e = rgb(emission, x, y), d = rgb(direct, x, y), c = rgb(combined, x, y);
-      const glm::vec3 ind = rgb(indirect, x, y);
+      const glm::vec3 ind = rgb(indirect, x, y), ed = rgb(emitterDirect, x, y);
       for (int k = 0; k < 3; ++k) {
-        const float expected = e[k] + d[k] + ind[k];
+        const float expected = e[k] + d[k] + ed[k] + ind[k];
         const double err = std::abs(double(c[k]) - expected);
         maxErr = std::max(maxErr, err);
         EXPECT_LE(err, 1e-6 * std::abs(expected) + 1e-9) << x << "," << y << " channel " << k;
@@ -44,7 +45,8 @@ TEST_F(CompositePassGpu, CombinedIsEmissionPlusDirectPlusIndirect) {
   EXPECT_GT(emissive, 100);
   EXPECT_GT(lit, 300);
   EXPECT_GT(both, 20) << "some pixels should be both emissive and lit";
-  std::printf("[ measure  ] composite: max |combined - (emission + direct + indirect)| = %.3g\n", maxErr);
+  std::printf("[ measure  ] composite: max |combined - (emission + direct + emitter_direct + indirect)| = %.3g\n",
+              maxErr);
 }
 
 TEST_F(TonemapPassGpu, DisplayMatchesCpuDisplayTransform) {

@@ -95,7 +95,8 @@ TEST_F(EmittersGpu, HardEmittersStayFinite) {
       {"type": "quad", "name": "floor", "material": "white", "size": [2, 2], "transform": {"rotate_deg": [1, 0, 0, -90]}},
       {"type": "quad", "name": "back", "material": "white", "size": [2, 2], "transform": {"translate": [0, 1, -1]}})";
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"zero area", R"({"type": "quad", "material": "glow", "size": [0, 0.5], "transform": {"translate": [0, 1, 0]}})"},
+      // Collapsed to a segment after loading (the loader refuses a zero size).
+      {"zero area", R"({"type": "quad", "material": "glow", "size": [0.5, 0.5], "transform": {"translate": [0, 1, 0]}})"},
       {"facing away", R"({"type": "quad", "material": "glow", "size": [0.5, 0.5],
                           "transform": {"translate": [0, 1.5, 0], "rotate_deg": [1, 0, 0, -90]}})"},
       {"1e6", R"({"type": "quad", "material": "hot", "size": [0.1, 0.1],
@@ -104,11 +105,13 @@ TEST_F(EmittersGpu, HardEmittersStayFinite) {
                       "transform": {"translate": [0, 0.01, 0], "rotate_deg": [1, 0, 0, -89.9]}})"},
   };
   for (const auto& [name, object] : cases) {
-    const Scene scene = loadSceneText(R"({"version": 1,
+    Scene scene = loadSceneText(R"({"version": 1,
       "camera": {"position": [0, 0.02, 3], "target": [0, 0.02, 0], "up": [0, 1, 0], "fov_y_deg": 50},
       "materials": {"white": {"albedo": [0.8, 0.8, 0.8]}, "glow": {"albedo": [0.5, 0.5, 0.5], "emission": [3, 3, 3]},
                     "hot": {"albedo": [0.5, 0.5, 0.5], "emission": [1e6, 1e6, 1e6]}},
       "objects": [)" + room + ",\n" + object + R"(]})");
+    if (name == "zero area")
+      for (glm::vec3& p : scene.meshes.back().positions) p.x = 0.0f;
     for (const char* extra : {"ssbc.iterations=2", "render.resample_vpls=true"}) {
       Renderer r(scene, makeSettings(scene, {24, 20}, {"vpl_sample.count=64", "emitters.count=64", "render.samples=2",
                                                        "shadow_exact.resolution=8", extra}));

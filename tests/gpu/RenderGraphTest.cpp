@@ -136,6 +136,12 @@ TEST_F(RenderGraphGpu, ShaderReloadGivesTheSameFrameBitForBitForEveryPass) {
   if (assets) smoke.emplace(loadSceneFile(shippedScene("cornell_smoke.json")));
   std::vector<std::pair<const Scene*, std::vector<std::string>>> runs;
   for (const auto& o : configs) runs.push_back({&scene, o});
+  // The emitters: the integrating sphere lit by an emissive patch (no spot light), its first bounce both ways.
+  const Scene emitterScene = loadSceneFile(shippedScene("integrating_sphere_emitter.json"));
+  runs.push_back({&emitterScene, {"vpl_sample.count=32", "emitters.count=16", "vpl_sample.bounce_visibility=ism",
+                                  "tonemap.source=emitter_direct"}});
+  runs.push_back({&emitterScene, {"vpl_sample.count=32", "emitters.count=16", "render.samples=2",
+                                  "tonemap.source=combined"}});
   if (smoke) {
     runs.push_back({&*smoke, {"vpl_sample.count=16", "media.integrator=brute", "tonemap.source=avsm"}});
     runs.push_back({&*smoke, {"vpl_sample.count=16", "media.integrator=epipolar", "media.transmittance=raymarch",

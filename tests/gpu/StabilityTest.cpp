@@ -187,9 +187,11 @@ TEST_F(StabilityGpu, NoLights) {
           "transform": {"translate": [0, 0.5, -0.5]}})",
       ""));
   ASSERT_TRUE(scene.lights.empty());
-  Renderer renderer(scene, makeSettings(scene, kSize, {"tonemap.source=light_depth"}));
+  // Emission seen only (emitters.enabled = false): no light at all. With emitters the glowing quad lights the room
+  // through emitter VPLs (EmittersGpu.*).
+  Renderer renderer(scene, makeSettings(scene, kSize, {"tonemap.source=light_depth", "emitters.enabled=false"}));
   const std::vector<std::string> passes = renderer.passNames();
-  for (const char* absent : {"light_shadow", "direct"})
+  for (const char* absent : {"light_shadow", "direct", "emitters", "vpl_sample", "vpl_gather"})
     EXPECT_EQ(std::count(passes.begin(), passes.end(), absent), 0)
         << absent << " should not run without lights";
   EXPECT_EQ(std::count(passes.begin(), passes.end(), "gbuffer"), 1);

@@ -303,7 +303,7 @@ TEST(SceneLoader, EveryShippedSceneLoads) {
     try {
       const Scene s = loadScene(entry.path(), sceneTestRegistry());
       EXPECT_GT(s.triangleCount(), 0u);
-      EXPECT_FALSE(s.lights.empty());
+      EXPECT_TRUE(!s.lights.empty() || s.hasEmission()) << "lit by a spot light or an emissive surface";
       // The camera looks at the content: the target lies inside the bounds, the camera outside the content's
       // centre.
       const Aabb b = s.bounds();
