@@ -12,7 +12,7 @@ uniform float uOccludedBrightness;
 
 layout(location = 0) flat out vec3 vColour;
 
-// Surface VPLs by bounce: 1 yellow, 2 cyan, 3 magenta, 4 and later white; medium VPLs orange.
+// Surface VPLs by bounce: 1 yellow, 2 cyan, 3 magenta, 4 and later white; medium VPLs orange; emitter VPLs red.
 vec3 bounceColour(int bounce) {
   if (bounce == 1) return vec3(1.0, 0.9, 0.0);
   if (bounce == 2) return vec3(0.0, 0.9, 1.0);
@@ -33,7 +33,7 @@ void main() {
   vec3 p = vpl.positionBounce.xyz;
   vec4 clip = uView.viewProjection * vec4(p, 1.0);
   gl_Position = clip;
-  vColour = medium ? vec3(1.0, 0.35, 0.0) : bounceColour(bounce);
+  vColour = medium ? vec3(1.0, 0.35, 0.0) : vpl.flux.a == ML_VPL_EMITTER_TAG ? vec3(1.0, 0.1, 0.1) : bounceColour(bounce);
   if (clip.w <= 0.0) return;  // behind the camera: clipped anyway
   ivec2 pixel = ivec2(floor((clip.xy / clip.w * 0.5 + 0.5) * uViewport));
   pixel = clamp(pixel, ivec2(0), ivec2(uViewport) - 1);
