@@ -113,6 +113,10 @@ struct Atlas {
   std::vector<float> texels;
   int width = 0, channels = 1;
   float at(int x, int y) const { return texels[(size_t(y) * width + x) * channels]; }
+  // The ISM atlas's second channel: the footprint of a value pull-push filled (1 where splatted, or one channel).
+  float footprint(int x, int y) const {
+    return channels > 1 ? std::max(texels[(size_t(y) * width + x) * channels + 1], 1.0f) : 1.0f;
+  }
 };
 
 glm::dvec3 toFrame(const glm::dvec3& v, const glm::dvec3& t, const glm::dvec3& b, const glm::dvec3& n) {
@@ -179,8 +183,21 @@ double ismLookup(const Atlas& atlas, const ism::AtlasLayout& layout, double far,
   const glm::dvec2 uv = manylight::paraboloidFromDirection(local / dist);
   const double cosX = glm::dot(nx, glm::normalize(y - x));
   const double slope = std::min(1.0 / std::max(cosX, 1e-6), ML_ISM_MAX_BIAS_SLOPE);
-  const double dq = dist - depthBias * slope * ism::texelFootprint(dist, uv, layout.tile);
-  return pcf(atlas, layout.origin(index), layout.tile, (uv * 0.5 + 0.5) * double(layout.tile) - 0.5, dq, far);
+  const double footprint = depthBias * ism::texelFootprint(dist, uv, layout.tile);
+  // glsl/common/ism.glsl: per tap, bias = depthBias · footprint · (1 + (slope − 1) g).
+  const glm::dvec2 texel = (uv * 0.5 + 0.5) * double(layout.tile) - 0.5;
+  const glm::dvec2 base = glm::floor(texel), w = texel - base;
+  const glm::ivec2 origin = layout.origin(index);
+  double lit = 0.0;
+  for (int j = 0; j < 4; ++j) {
+    const glm::ivec2 o(j & 1, j >> 1);
+    const glm::ivec2 tc = glm::clamp(glm::ivec2(base) + o, glm::ivec2(0), glm::ivec2(layout.tile - 1));
+    const double stored = double(atlas.at(origin.x + tc.x, origin.y + tc.y)) * far;
+    const double g = atlas.footprint(origin.x + tc.x, origin.y + tc.y);
+    const double weight = (o.x == 1 ? w.x : 1.0 - w.x) * (o.y == 1 ? w.y : 1.0 - w.y);
+    lit += dist - footprint * (1.0 + (slope - 1.0) * g) <= stored ? weight : 0.0;
+  }
+  return lit;
 }
 
 struct Agreement {

@@ -118,11 +118,26 @@ inline DepthImage pull(const DepthImage& fine) {
   return coarse;
 }
 
+// The largest footprint among the values nearestClusterAverage() averages.
+inline float clusterFootprint(const float* depth, const float* weight, const float* footprint, int n) {
+  float nearest = 1e30f;
+  for (int k = 0; k < n; ++k)
+    if (weight[k] > 0.0f) nearest = std::min(nearest, depth[k]);
+  const float limit = nearest * float(1.0 + ML_ISM_DEPTH_INTERVAL);
+  float f = 0.0f;
+  for (int k = 0; k < n; ++k)
+    if (weight[k] > 0.0f && depth[k] <= limit) f = std::max(f, footprint[k]);
+  return f;
+}
+
 // Push: level l from its pulled values and the filled level l+1. A valid texel keeps its value; a hole takes the
 // bilinear interpolation of the four nearest coarser texels of its own tile (clamped at the tile's border),
-// among those within the depth interval of the nearest of them. `tile` is the tile size at level l.
+// among those within the depth interval of the nearest of them. `tile` is the tile size at level l. The filled
+// level's weight is the value's footprint in texels of level l: 1 where valid, twice the largest footprint of the
+// coarse texels used in a hole (0: empty); the lookup scales its depth bias by it.
 inline DepthImage push(const DepthImage& pulled, const DepthImage& coarseFilled, int tile) {
   DepthImage out = pulled;
+  for (float& w : out.weight) w = w > 0.0f ? 1.0f : 0.0f;
   const int coarseTile = std::max(1, tile / 2);
   for (int y = 0; y < out.height; ++y)
     for (int x = 0; x < out.width; ++x) {
@@ -134,7 +149,7 @@ inline DepthImage push(const DepthImage& pulled, const DepthImage& coarseFilled,
       const glm::vec2 c = (glm::vec2(x % tile, y % tile) + 0.5f) * 0.5f - 0.5f;
       const glm::ivec2 base(glm::floor(c));
       const glm::vec2 f = c - glm::vec2(base);
-      float d[4], w[4];
+      float d[4], w[4], footprint[4];
       for (int k = 0; k < 4; ++k) {
         const glm::ivec2 o(k & 1, k >> 1);
         const glm::ivec2 t = glm::clamp(base + o, glm::ivec2(0), glm::ivec2(coarseTile - 1));
@@ -142,10 +157,11 @@ inline DepthImage push(const DepthImage& pulled, const DepthImage& coarseFilled,
         const float bilinear = (o.x == 1 ? f.x : 1.0f - f.x) * (o.y == 1 ? f.y : 1.0f - f.y);
         d[k] = coarseFilled.depth[j];
         w[k] = coarseFilled.weight[j] > 0.0f ? bilinear : 0.0f;
+        footprint[k] = coarseFilled.weight[j];
       }
       const glm::vec2 r = nearestClusterAverage(d, w, 4);
       out.depth[i] = r.x;
-      out.weight[i] = r.y > 0.0f ? 1.0f : 0.0f;
+      out.weight[i] = r.y > 0.0f ? 2.0f * clusterFootprint(d, w, footprint, 4) : 0.0f;
     }
   return out;
 }

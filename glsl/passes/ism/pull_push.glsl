@@ -25,3 +25,15 @@ vec2 nearestClusterAverage(vec4 depth, vec4 weight) {
     }
   return vec2(sum / w, w);
 }
+
+// The largest footprint among the values nearestClusterAverage() averaged (IsmMath.h clusterFootprint()).
+float clusterFootprint(vec4 depth, vec4 weight, vec4 footprint) {
+  float nearest = 1e30;
+  for (int k = 0; k < 4; ++k)
+    if (weight[k] > 0.0) nearest = min(nearest, depth[k]);
+  float limit = nearest * float(1.0 + ML_ISM_DEPTH_INTERVAL);
+  float f = 0.0;
+  for (int k = 0; k < 4; ++k)
+    if (weight[k] > 0.0 && depth[k] <= limit) f = max(f, footprint[k]);
+  return f;
+}
