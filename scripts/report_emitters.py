@@ -10,7 +10,8 @@ same scene, size and camera):
   1. gltf_cornell_original_emitter, gltf_cornell_suzanne_emitter (the glTF Cornell boxes lit only by their emissive
      panels): combined vs Mitsuba `full` (energy ratio, relMSE of 4x4-block means) and our direct light (emission +
      direct + emitter_direct) vs Mitsuba `direct` (max_depth 2), for the defaults and for the proof configuration
-     (render.samples 16, ssbc.iterations 2), with vpl_sample.bounces 4 and 8.
+     (render.samples 16, ssbc.iterations 2; and with render.resample_vpls, 16 VPL sets averaged), with
+     vpl_sample.bounces 4 and 8.
   2. gltf_emissive_strength: the mean emission of each of the five quads (ours and Mitsuba's direct over the same
      pixels), in ratio to the first.
   3. Anti-aliasing, cornell_spot: direct (emission + direct) whole-image energy against Mitsuba `direct` at 128x128
@@ -142,8 +143,11 @@ def run(args, argv):
 
         # 1. Emitter-lit Cornell boxes.
         body = []
+        resampled = PROOF + ["render.resample_vpls=true"]
         configs = [("defaults", []), ("bounces 8", ["vpl_sample.bounces=8"]),
-                   ("samples 16, ssbc 2", PROOF), ("samples 16, ssbc 2, bounces 8", PROOF + ["vpl_sample.bounces=8"])]
+                   ("samples 16, ssbc 2", PROOF), ("samples 16, ssbc 2, bounces 8", PROOF + ["vpl_sample.bounces=8"]),
+                   ("samples 16 + new VPLs, ssbc 2", resampled),
+                   ("samples 16 + new VPLs, ssbc 2, bounces 8", resampled + ["vpl_sample.bounces=8"])]
         if q:
             configs = configs[:1]
         for scene in ("gltf_cornell_original_emitter", "gltf_cornell_suzanne_emitter"):
