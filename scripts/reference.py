@@ -11,7 +11,8 @@ small numpy reader below (not Mitsuba's, which has none), including node transfo
 texture, and emissive factor x KHR_materials_emissive_strength.
 
 Depths ("bounces" count surface interactions after the camera ray's first hit):
-  direct     emitted radiance seen directly + direct light from every emitter (Mitsuba path, max_depth 2)
+  direct     emitted radiance seen directly + direct light from every emitter (Mitsuba path, max_depth 2);
+             in our layers emission + direct (spot lights) + emitter_direct (emissive surfaces, area emitters here)
   onebounce  + light reflected once more (max_depth 3)
   full       all bounces (max_depth -1, Russian roulette off: rr_depth 1000)
   indirect   full - direct, written whenever both are rendered; both use the same seed per chunk so their
