@@ -235,7 +235,7 @@ def main():
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.j)) as pool:
         futures = {}
         for i, (label, value, extra, names, mem, sc) in enumerate(jobs):
-            tag = "r%03d" % i
+            tag = "%s_r%03d" % (a.case.lower(), i)  # limits.Settings and limits.SceneValues share the folder
             futures[pool.submit(render, a.exe, sc, a.out, tag, extra, names, mem)] = i
         for fut in concurrent.futures.as_completed(futures):
             i = futures[fut]
