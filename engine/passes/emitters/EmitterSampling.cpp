@@ -9,7 +9,6 @@ namespace ml {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-double luminance(const glm::dvec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
 }  // namespace
 
 std::vector<EmitterTriangle> collectEmitters(const Scene& scene) {

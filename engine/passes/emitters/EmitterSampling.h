@@ -13,6 +13,10 @@
 
 namespace ml {
 
+// Rec.709 luminance of a linear RGB flux or radiance: the weight emitters are sampled by (and vpl_sample splits the
+// first bounce between spot lights and emitters by).
+inline double luminance(const glm::dvec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+
 struct EmitterTriangle {
   glm::vec3 a{0.0f}, b{0.0f}, c{0.0f};
   glm::vec3 normal{0.0f, 0.0f, 1.0f};  // unit, on the emitting side

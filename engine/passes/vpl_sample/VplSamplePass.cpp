@@ -317,7 +317,6 @@ void VplSamplePass::walkMedium(const FrameContext& c) {
 }
 
 namespace {
-double luminance(const glm::dvec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
 // The random stream of the emitters' first bounce (the spot lights' is bounce 1's).
 constexpr int kEmitterBounceStream = 1000;
 }  // namespace
