@@ -12,5 +12,7 @@
 // The heat map's top of the scale: R = this is white.
 #define ML_HEAT_MAP_FULL_SCALE 512.0
 #define ML_VIEW_STRETCHED 7       // a 2D texture of any size stretched to the view, as radiance (debug images)
+#define ML_VIEW_LEVELS 8          // a small integer per pixel (R) in distinct colours (vpl_gather's shading
+                                  // level: 0 = full resolution); negative R (background) black
 #define ML_VIEW_ATLAS_DEPTH 6     // a whole depth atlas stretched to the view, distance / far as grey (x 2, near =
                                   // dark), empty texels (holes) in dark red

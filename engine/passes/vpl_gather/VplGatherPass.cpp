@@ -9,6 +9,7 @@
 #include "passes/common/VplVisibility.h"
 #include "passes/common/Predicates.h"
 #include "passes/shadow_exact/ShadowExactPass.h"
+#include "passes/vpl_gather/GatherHierarchy.h"
 #include "shared/Bindings.h"
 #include "shared/Ism.h"
 #include "shared/Views.h"
@@ -46,6 +47,15 @@ PassDescriptor VplGatherPass::describe() {
                  "min(G, b) · V over emitter VPLs; not in `direct` (spot lights) nor in `indirect`; zeros without "
                  "emitters"},
        {{"emitter_direct", ML_VIEW_RADIANCE, '2', "bounded direct light from emissive surfaces"}}},
+      {"vpl_gather.level", ResourceKind::Texture2D, gl::Format::RGBA32F, SizeRule::screen(),
+       "shading level and culled fraction per pixel",
+       LayerInfo{"gather_level", {"R", "G", "B", "A"},
+                 "R: the level of the shading hierarchy the pixel's indirect light was shaded at (0 = the pixel "
+                 "itself, L = interpolated from 2^L × 2^L blocks; always 0 without vpl_gather.hierarchical; -1 "
+                 "background); G: the fraction of the VPL slots (of the pixel's interleaving subset) culled for its "
+                 "16×16-pixel tile (0 without vpl_gather.cull); B: 0"},
+       {{"gather_level", ML_VIEW_LEVELS, '8', "the level each pixel was shaded at (grey: full resolution, then "
+                                               "blue, green, yellow, red for 2, 4, 8, 16 pixels)"}}},
   };
   return d;
 }
@@ -58,6 +68,23 @@ void VplGatherPass::registerSettings(PropertyRegistry& r) {
             "VPL visibility: exact hemicube shadow maps (shadow_exact), imperfect shadow maps (ism), or none (V = 1)");
   r.addInt("vpl_gather.interleave", 1, 1, 8, "pixels",
            "k: interleaved sampling over k×k pixel blocks (each pixel gathers 1/k² of the VPLs), 1 = off");
+  r.addBool("vpl_gather.cull", true,
+            "exact per-tile culling: per 16×16-pixel tile, skip the VPLs that cannot light any pixel of it (from the "
+            "tile's position box and normal cone); changes no pixel, only saves work");
+  r.addBool("vpl_gather.hierarchical", false,
+            "hierarchical shading [NW10]: shade smooth regions on coarser blocks (up to "
+            "vpl_gather.hierarchical_levels) and interpolate; full resolution at discontinuities");
+  r.addInt("vpl_gather.hierarchical_levels", 4, 1, kGatherMaxLevels, "levels",
+           "the coarsest level of hierarchical shading: blocks of 2^L × 2^L pixels");
+  r.addFloat("vpl_gather.hierarchical_normal_tolerance_deg", 10.0, 0.0, 90.0, "deg",
+             "hierarchical shading: a block is smooth when its normals, and those of its 8 neighbours, lie within "
+             "this angle of its mean normal");
+  r.addFloat("vpl_gather.hierarchical_depth_tolerance", 0.005, 0.0, 1.0, "",
+             "hierarchical shading: a neighbour farther than this fraction of the view distance from a pixel's (or "
+             "block's) tangent plane is a discontinuity");
+  r.addFloat("vpl_gather.hierarchical_refine", 0.02, 0.0, 10.0, "",
+             "hierarchical shading: a block whose shaded light departs from linear (second difference to its "
+             "neighbours) by more than this fraction of its own is refined (0: refine everything)");
   r.addFloat("vpl_gather.blur_depth_tolerance", 0.05, 0.0, 10.0, "",
              "neighbours whose view depth differs by more than this fraction are not blurred together");
   r.addFloat("vpl_gather.blur_normal_tolerance_deg", 25.0, 0.0, 180.0, "deg",
@@ -84,15 +111,38 @@ VplGatherPass::VplGatherPass()
                 {gl::Stage::Fragment, "passes/vpl_gather/resolve.frag"}},
                "", "vpl_gather resolve") {}
 
+bool VplGatherPass::reloadShaders() {
+  bool ok = mGather.reload();
+  ok = mResolve.reload() && ok;
+  ok = mHierarchy.reload() && ok;
+  return mCulling.reload() && ok;
+}
+
 void VplGatherPass::setup(const FrameContext& c) {
   mVisibility = c.settings.getEnum("vpl_gather.visibility");
-  mRaw.resize({c.camera.width, c.camera.height}, "vpl_gather.raw");
+  const glm::ivec2 size{c.camera.width, c.camera.height};
+  if (c.settings.getBool("vpl_gather.hierarchical")) {
+    mRaw = RawTargets();
+    mHierarchy.resize(size, c.settings.getInt("vpl_gather.hierarchical_levels"),
+                      c.settings.getInt("vpl_gather.interleave") > 1);
+  } else {
+    mRaw.resize(size, "vpl_gather.raw");
+  }
+  mCulling.resize(size, vplSlots(c.scene, c.settings));
 }
 
 void VplGatherPass::execute(const FrameContext& c) {
   const int k = c.settings.getInt("vpl_gather.interleave");
   const float bound = c.settings.getFloat("vpl_gather.bound");
+  const bool cull = c.settings.getBool("vpl_gather.cull");
+  const bool hierarchical = c.settings.getBool("vpl_gather.hierarchical");
+  const int slots = vplSlots(c.scene, c.settings);
+  const float depthTolerance = c.settings.getFloat("vpl_gather.blur_depth_tolerance");
+  const float cosNormalTolerance =
+      float(std::cos(glm::radians(double(c.settings.getFloat("vpl_gather.blur_normal_tolerance_deg")))));
   c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
+  if (cull) mCulling.build(c, slots);
+  if (hierarchical) mHierarchy.prepare(c);
   c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
   c.resources.get("gbuffer.normal").bind(ML_UNIT_GBUFFER_NORMAL);
   c.resources.get("gbuffer.albedo").bind(ML_UNIT_GBUFFER_ALBEDO);
@@ -100,9 +150,37 @@ void VplGatherPass::execute(const FrameContext& c) {
   mGather.use();
   bindVplVisibility(c, mGather);
   bindVplTransmittance(c, mGather);
-  mGather.set("uCount", vplSlots(c.scene, c.settings));
+  mGather.set("uCount", slots);
   mGather.set("uBound", std::isinf(bound) ? -1.0f : bound);
   mGather.set("uInterleave", k);
+  mGather.set("uHierarchical", hierarchical ? 1 : 0);
+  const gl::Framebuffer& out =
+      mOut.get({&c.resources.get("vpl_gather.indirect"), &c.resources.get("vpl_gather.residual"),
+                &c.resources.get("vpl_gather.emitter_direct"), &c.resources.get("vpl_gather.level")},
+               nullptr, "vpl_gather.out");
+  if (hierarchical) {
+    // Coarse to fine, each level at its own size: which texels, the gather, the blur, the refinement.
+    for (int l = mHierarchy.top(); l >= 0; --l) {
+      mHierarchy.needLevel(c, l, k > 1 ? k / 2 : 0);
+      c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
+      mHierarchy.bindGatherLevel(l);
+      mGather.use();
+      mGather.set("uLevel", l);
+      mCulling.bindGather(mGather, cull, l);
+      bindVplVisibility(c, mGather);
+      bindVplTransmittance(c, mGather);
+      gl::drawFullscreenTriangle();
+      if (k > 1) mHierarchy.blurLevel(l, k, depthTolerance, cosNormalTolerance);
+      if (l > 0) mHierarchy.splitLevel(c, l, k > 1);
+    }
+    mHierarchy.bindUpsample(c, k > 1);
+    out.bind();
+    gl::setViewport(0, 0, c.camera.width, c.camera.height);
+    gl::drawFullscreenTriangle();
+    return;
+  }
+  mGather.set("uLevel", 0);
+  mCulling.bindGather(mGather, cull, 0);
   mRaw.framebuffer.bind();
   gl::setViewport(0, 0, mRaw.size.x, mRaw.size.y);
   gl::drawFullscreenTriangle();
@@ -112,13 +190,9 @@ void VplGatherPass::execute(const FrameContext& c) {
   mRaw.third.bind(ML_UNIT_GATHER_EMITTER);
   mResolve.use();
   mResolve.set("uInterleave", k);
-  mResolve.set("uDepthTolerance", c.settings.getFloat("vpl_gather.blur_depth_tolerance"));
-  mResolve.set("uCosNormalTolerance",
-               float(std::cos(glm::radians(double(c.settings.getFloat("vpl_gather.blur_normal_tolerance_deg"))))));
-  mOut.get({&c.resources.get("vpl_gather.indirect"), &c.resources.get("vpl_gather.residual"),
-            &c.resources.get("vpl_gather.emitter_direct")},
-           nullptr, "vpl_gather.out")
-      .bind();
+  mResolve.set("uDepthTolerance", depthTolerance);
+  mResolve.set("uCosNormalTolerance", cosNormalTolerance);
+  out.bind();
   gl::drawFullscreenTriangle();
 }
 

@@ -41,6 +41,11 @@ void main() {
     rgb = v.g > 0.0 ? vec3(1.0, 0.0, 0.0)
                     : clamp(vec3(3.0 * t - 1.0, 3.0 * t - 0.5, 0.3 + 1.5 * t - 2.0 * max(t - 0.6, 0.0) * 1.5), 0.0, 1.0);
     if (v.r <= 0.0 && v.g <= 0.0) rgb = vec3(0.0);
+  } else if (uMode == ML_VIEW_LEVELS) {
+    // Level 0 (full resolution) dark grey, then blue, green, yellow, red, magenta for levels 1..5 and on.
+    const vec3 palette[6] = vec3[6](vec3(0.25), vec3(0.1, 0.3, 1.0), vec3(0.1, 0.8, 0.2), vec3(0.95, 0.85, 0.1),
+                                    vec3(0.95, 0.2, 0.1), vec3(0.9, 0.2, 0.9));
+    rgb = v.r < 0.0 ? vec3(0.0) : palette[clamp(int(v.r + 0.5), 0, 5)];
   } else if (uMode == ML_VIEW_DEPTH) {
     rgb = vec3(clamp(v.r * uDepthScale, 0.0, 1.0));
   } else {

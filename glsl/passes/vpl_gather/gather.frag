@@ -3,76 +3,111 @@
 // VPLs (the emitter VPLs' share of E_b goes to its own output: direct light from emitters),
 //   E_b(x) = Σ_i Φ_i/π · min(G(x, y_i), b) · V(x, y_i) τ,   E_r(x) = Σ_i Φ_i/π · max(G − b, 0) · V τ,
 // G = cos⁺θ_x cos⁺θ_i / ‖x − y_i‖²; a medium VPL adds Φ_i p(θ_i) cos⁺θ_x min(1/d², b) V τ (and its residual).
-// τ: the medium's transmittance between VPL and receiver (1 without a medium). With interleaved sampling [Seg06] the pixel in block position s of a k×k
-// block sums only VPLs i ≡ s (mod k²) and scales by k²; the resolve pass blurs the blocks back together.
+// τ: the medium's transmittance between VPL and receiver (1 without a medium). With interleaved sampling [Seg06]
+// the pixel in block position s of a k×k block sums only VPLs i ≡ s (mod k²) and scales by k²; the resolve pass
+// blurs the blocks back together.
+// Hierarchical shading [NW10]: drawn once per level of the shading hierarchy at that level's size, shading only the
+// texels hier_need.frag marks, at the block's mean position and normal. Culling: the loop visits only the slots
+// cull.comp kept for the texel's 16×16-pixel tile, in the same order (skipped slots add exactly zero).
 #include "common/frame.glsl"
 #include "common/vpl_light.glsl"
 #include "common/vpl_visibility.glsl"
 #include "shared/Bindings.h"
 
-layout(binding = ML_UNIT_GBUFFER_POSITION) uniform sampler2D uPosition;
+layout(binding = ML_UNIT_GBUFFER_POSITION) uniform sampler2D uPosition;  // G-buffer, or the hierarchy's means
 layout(binding = ML_UNIT_GBUFFER_NORMAL) uniform sampler2D uNormal;
+layout(binding = ML_UNIT_GATHER_NEED) uniform sampler2D uNeed;  // hierarchical: 1 where level uLevel is shaded
+layout(std430, binding = ML_BINDING_GATHER_CULL) readonly buffer CullBits { uint uCullBits[]; };
 
 uniform int uCount;           // VPL slots in the list
 uniform float uBound;         // b (1/m²); negative: no bound (b = ∞)
 uniform int uInterleave;      // k
+uniform int uLevel;           // hierarchical shading: the level shaded (texels of 2^L pixels); 0 otherwise
+uniform int uHierarchical;    // 1: texels come from the hierarchy (uNeed, mean position and normal per block)
+uniform int uCull;            // 1: loop over the VPL slots the tile's bit mask keeps (cull.comp)
+uniform int uCullWords;       // words per tile
+uniform int uCullTilesX;      // tiles per row
+uniform int uCullTileShift;   // log2(tile size in texels of this level)
 
-layout(location = 0) out vec4 oBounded;   // rgb: E_b (W/m², before ρ/π), already × k²
-layout(location = 1) out vec4 oResidual;  // rgb: E_r
+layout(location = 0) out vec4 oBounded;   // rgb: E_b (W/m², before ρ/π), already × k²; a: 1 where shaded
+layout(location = 1) out vec4 oResidual;  // rgb: E_r; a: the fraction of this texel's VPL slots culled
 layout(location = 2) out vec4 oEmitter;   // rgb: the part of E_b from emitter VPLs (direct light from emitters)
 
 // Receivers nearer to a VPL than √this get nothing from it (m²); ManyLightMath.h kVplMinDistance2.
 const float ML_VPL_MIN_DISTANCE2 = 1e-10;
 
+void gatherOne(int i, vec3 x, vec3 nx, inout vec3 bounded, inout vec3 residual, inout vec3 emitter) {
+  VplGpu vpl = uVpls[i];
+  if (vpl.positionBounce.w == 0.0) return;
+  vec3 d = vpl.positionBounce.xyz - x;
+  float d2 = dot(d, d);
+  if (!(d2 > ML_VPL_MIN_DISTANCE2)) return;
+  vec3 wi = d * inversesqrt(d2);
+  float cosX = dot(nx, wi);
+  if (cosX <= 0.0) return;
+  // Surface VPL: e = Φ/π, kernel G = cos θ_x cos θ_i / d² (the bound applies to G). Medium VPL: e = Φ p(θ_i)
+  // cos θ_x, kernel 1/d² (cosine and phase outside the bound).
+  float kernel;
+  vec3 e;
+  if (vplInMedium(vpl)) {
+    float intensity = mediumVplIntensity(vpl, -wi);
+    if (intensity <= 0.0) return;
+    kernel = 1.0 / d2;
+    e = vpl.flux.rgb * (intensity * cosX);
+  } else {
+    float cosY = -dot(vpl.normal.xyz, wi);
+    if (cosY <= 0.0) return;
+    kernel = cosX * cosY / d2;
+    e = vpl.flux.rgb * ML_INV_PI;
+  }
+  float v = vplVisibility(i, vpl, x, nx);
+  if (v <= 0.0) return;
+  e *= v * vplTransmittance(i, vpl, x);
+  vec3 b = e * (uBound < 0.0 ? kernel : min(kernel, uBound));
+  if (vpl.flux.a == ML_VPL_EMITTER_TAG) {
+    emitter += b;
+  } else {
+    bounded += b;
+  }
+  if (uBound >= 0.0) residual += e * max(kernel - uBound, 0.0);
+}
+
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);
-  vec4 position = texelFetch(uPosition, pixel, 0);
-  oBounded = vec4(0.0, 0.0, 0.0, 1.0);
-  oResidual = vec4(0.0, 0.0, 0.0, 1.0);
-  oEmitter = vec4(0.0, 0.0, 0.0, 1.0);
+  oBounded = vec4(0.0);
+  oResidual = vec4(0.0);
+  oEmitter = vec4(0.0);
+  if (uHierarchical != 0 && texelFetch(uNeed, pixel, uLevel).r < 0.5) return;
+  vec4 position = texelFetch(uPosition, pixel, uLevel);
   if (position.w == 0.0) return;
   vec3 x = position.xyz;
-  vec3 nx = texelFetch(uNormal, pixel, 0).xyz;
-  int k = uInterleave;
+  vec3 nx = texelFetch(uNormal, pixel, uLevel).xyz;
+  int k = uInterleave, kk = k * k;
   int subset = (pixel.x % k) + k * (pixel.y % k);
   vec3 bounded = vec3(0.0), residual = vec3(0.0), emitter = vec3(0.0);
-  for (int i = subset; i < uCount; i += k * k) {
-    VplGpu vpl = uVpls[i];
-    if (vpl.positionBounce.w == 0.0) continue;
-    vec3 d = vpl.positionBounce.xyz - x;
-    float d2 = dot(d, d);
-    if (!(d2 > ML_VPL_MIN_DISTANCE2)) continue;
-    vec3 wi = d * inversesqrt(d2);
-    float cosX = dot(nx, wi);
-    if (cosX <= 0.0) continue;
-    // Surface VPL: e = Φ/π, kernel G = cos θ_x cos θ_i / d² (the bound applies to G). Medium VPL: e = Φ p(θ_i)
-    // cos θ_x, kernel 1/d² (cosine and phase outside the bound).
-    float kernel;
-    vec3 e;
-    if (vplInMedium(vpl)) {
-      float intensity = mediumVplIntensity(vpl, -wi);
-      if (intensity <= 0.0) continue;
-      kernel = 1.0 / d2;
-      e = vpl.flux.rgb * (intensity * cosX);
-    } else {
-      float cosY = -dot(vpl.normal.xyz, wi);
-      if (cosY <= 0.0) continue;
-      kernel = cosX * cosY / d2;
-      e = vpl.flux.rgb * ML_INV_PI;
+  float culled = 0.0;
+  if (uCull != 0) {
+    // The same slots in the same order as the loop below, less those that cannot light this tile.
+    ivec2 tile = pixel >> uCullTileShift;
+    int base = (tile.y * uCullTilesX + tile.x) * uCullWords;
+    int kept = 0;
+    for (int w = 0; w < uCullWords; ++w) {
+      uint mask = uCullBits[base + w];
+      while (mask != 0u) {
+        int i = 32 * w + findLSB(mask);
+        mask &= mask - 1u;
+        if (i % kk != subset) continue;
+        ++kept;
+        gatherOne(i, x, nx, bounded, residual, emitter);
+      }
     }
-    float v = vplVisibility(i, vpl, x, nx);
-    if (v <= 0.0) continue;
-    e *= v * vplTransmittance(i, vpl, x);
-    vec3 b = e * (uBound < 0.0 ? kernel : min(kernel, uBound));
-    if (vpl.flux.a == ML_VPL_EMITTER_TAG) {
-      emitter += b;
-    } else {
-      bounded += b;
-    }
-    if (uBound >= 0.0) residual += e * max(kernel - uBound, 0.0);
+    int slots = max((uCount - subset + kk - 1) / kk, 0);
+    culled = slots > 0 ? 1.0 - float(kept) / float(slots) : 0.0;
+  } else {
+    for (int i = subset; i < uCount; i += kk) gatherOne(i, x, nx, bounded, residual, emitter);
   }
-  float scale = float(k * k);
+  float scale = float(kk);
   oBounded = vec4(bounded * scale, 1.0);
-  oResidual = vec4(residual * scale, 1.0);
+  oResidual = vec4(residual * scale, culled);
   oEmitter = vec4(emitter * scale, 1.0);
 }

@@ -19,6 +19,7 @@ uniform float uCosNormalTolerance;
 layout(location = 0) out vec4 oIndirect;  // rgb: bounded indirect radiance ρ/π · E_b
 layout(location = 1) out vec4 oResidual;  // rgb: the clamped-away part ρ/π · E_r
 layout(location = 2) out vec4 oEmitter;   // rgb: bounded direct light from the emitter VPLs
+layout(location = 3) out vec4 oLevel;     // r: the level shaded at (0; -1 background); g: fraction of VPLs culled
 
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);
@@ -28,7 +29,9 @@ void main() {
   oIndirect = vec4(0.0, 0.0, 0.0, 1.0);
   oResidual = vec4(0.0, 0.0, 0.0, 1.0);
   oEmitter = vec4(0.0, 0.0, 0.0, 1.0);
+  oLevel = vec4(-1.0, 0.0, 0.0, 1.0);
   if (normal.w == 0.0) return;
+  oLevel = vec4(0.0, texelFetch(uResidual, pixel, 0).a, 0.0, 1.0);
   int k = uInterleave;
   int lo = -(k / 2);
   vec3 bounded = vec3(0.0), residual = vec3(0.0), emitter = vec3(0.0);
