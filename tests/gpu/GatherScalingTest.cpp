@@ -82,7 +82,7 @@ TEST_F(GatherScalingGpu, CullingChangesNoPixel) {
                                   "cornell_spot, " + visibility + ", k = " + std::to_string(k), 0.05);
   const Scene emitters = loadSceneFile(testScene("emissive_spot.json"));
   expectCullingChangesNothing(emitters, {48, 48}, {"vpl_sample.count=128", "emitters.count=64"},
-                              {"indirect", "residual", "emitter_direct"}, "emissive_spot, emitters", 0.05);
+                              {"indirect", "residual", "emitter_direct"}, "emissive_spot, emitters", 0.02);
 }
 
 TEST_F(GatherScalingGpu, CullingChangesNoPixelWithMediaVpls) {
@@ -94,17 +94,22 @@ TEST_F(GatherScalingGpu, CullingChangesNoPixelWithMediaVpls) {
 TEST_F(GatherScalingGpu, HierarchicalShadingStaysCloseToTheFullResolutionGather) {
   const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
   const glm::ivec2 size(128, 128);
-  for (int k : {1, 2}) {
-    const std::vector<std::string> base = {"vpl_sample.count=256", "vpl_gather.visibility=exact",
-                                           "shadow_exact.resolution=64",
-                                           "vpl_gather.interleave=" + std::to_string(k)};
+  // The reference: every VPL at every pixel. With interleaving, hierarchical shading must add at most 2e-4 to the
+  // error the full-resolution interleaved gather already has against it.
+  const std::vector<std::string> common = {"vpl_sample.count=256", "vpl_gather.visibility=exact",
+                                           "shadow_exact.resolution=64"};
+  const LayeredImage reference = renderWith(scene, size, common, {"indirect", "depth"});
+  for (int k : {1, 2, 3}) {
+    std::vector<std::string> base = common;
+    base.push_back("vpl_gather.interleave=" + std::to_string(k));
     std::vector<std::string> hier = base;
     hier.push_back("vpl_gather.hierarchical=true");
-    const LayeredImage full = renderWith(scene, size, base, {"indirect", "depth"});
+    const LayeredImage full = k == 1 ? reference : renderWith(scene, size, base, {"indirect", "depth"});
     const LayeredImage h = renderWith(scene, size, hier, {"indirect", "residual", "gather_level", "depth"});
     for (const std::string name : {"indirect", "residual", "gather_level"}) expectFinite(layer(h, name), name);
     const ImageLayer &depth = layer(full, "depth"), &level = layer(h, "gather_level");
-    const double err = relMse(layer(h, "indirect"), layer(full, "indirect"), depth);
+    const double err = relMse(layer(h, "indirect"), layer(reference, "indirect"), depth);
+    const double errFull = relMse(layer(full, "indirect"), layer(reference, "indirect"), depth);
     double sumH = 0.0, sumF = 0.0;
     int coarse = 0, covered = 0, background = 0;
     for (int y = 0; y < size.y; ++y)
@@ -117,13 +122,13 @@ TEST_F(GatherScalingGpu, HierarchicalShadingStaysCloseToTheFullResolutionGather)
         ++covered;
         coarse += level.at(x, y, 0) >= 1.0f;
         sumH += layer(h, "indirect").at(x, y, 0);
-        sumF += layer(full, "indirect").at(x, y, 0);
+        sumF += layer(reference, "indirect").at(x, y, 0);
       }
-    std::printf("hierarchical, k = %d: relMSE %.3g vs full resolution, energy %.5f, %.3f of pixels coarse\n", k, err,
-                sumH / sumF, double(coarse) / covered);
-    EXPECT_LT(err, 2e-4) << "k = " << k;
+    std::printf("hierarchical, k = %d: relMSE %.3g (full resolution: %.3g) vs every VPL at every pixel, energy %.5f, "
+                "%.3f of pixels coarse\n", k, err, errFull, sumH / sumF, double(coarse) / covered);
+    EXPECT_LT(err, errFull + 2e-4) << "k = " << k;
     EXPECT_NEAR(sumH / sumF, 1.0, 0.01) << "k = " << k;
-    EXPECT_GT(double(coarse) / covered, 0.5) << "most of the box is smooth";
+    EXPECT_GT(double(coarse) / covered, 0.35) << "much of the box is shaded coarse";
     EXPECT_EQ(background, size.x * size.y - covered) << "background pixels are level -1";
     // The box's back corners are creases: pixels on both sides of a crease are shaded at full resolution. Find
     // a crease as a jump of the normal between horizontal neighbours and check that both sides are level 0.

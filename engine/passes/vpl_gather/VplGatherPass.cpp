@@ -160,17 +160,22 @@ void VplGatherPass::execute(const FrameContext& c) {
                nullptr, "vpl_gather.out");
   if (hierarchical) {
     // Coarse to fine, each level at its own size: which texels, the gather, the blur, the refinement.
+    // Interleaving at level l takes k / 2^l (at least 1): the blur then spans at most k pixels at every level, as
+    // at full resolution. The full k at a coarse level would blur over k · 2^l pixels, and averaging a convex
+    // falloff (near a VPL, into a corner) over such a window overestimates it: +6 % energy at k = 2 on cornell_spot.
     for (int l = mHierarchy.top(); l >= 0; --l) {
-      mHierarchy.needLevel(c, l, k > 1 ? k / 2 : 0);
+      const int kl = std::max(k >> l, 1);
+      mHierarchy.needLevel(c, l, kl / 2);
       c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
       mHierarchy.bindGatherLevel(l);
       mGather.use();
       mGather.set("uLevel", l);
+      mGather.set("uInterleave", kl);
       mCulling.bindGather(mGather, cull, l);
       bindVplVisibility(c, mGather);
       bindVplTransmittance(c, mGather);
       gl::drawFullscreenTriangle();
-      if (k > 1) mHierarchy.blurLevel(l, k, depthTolerance, cosNormalTolerance);
+      if (k > 1) mHierarchy.blurLevel(l, kl, depthTolerance, cosNormalTolerance);  // kl = 1: a copy
       if (l > 0) mHierarchy.splitLevel(c, l, k > 1);
     }
     mHierarchy.bindUpsample(c, k > 1);

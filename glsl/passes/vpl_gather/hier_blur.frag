@@ -1,6 +1,6 @@
 #version 450 core
-// Interleaved sampling's blur on one level of the shading hierarchy: like resolve.frag, the k×k texels around t
-// (one of each VPL subset) are averaged, keeping only shaded neighbours on the same smooth surface (distance to the
+// Interleaved sampling's blur on one level of the shading hierarchy: like resolve.frag, texels around t holding
+// every VPL subset are averaged, keeping only shaded neighbours on the same smooth surface (distance to the
 // camera within a relative tolerance, normals within an angle). No albedo yet: hier_upsample.frag applies it.
 #include "common/view.glsl"
 #include "shared/Bindings.h"
@@ -30,12 +30,17 @@ void main() {
   vec3 eye = uView.positionNear.xyz;
   float depth = distance(texelFetch(uLevelPosition, t, uLevel).xyz, eye);
   vec3 normal = texelFetch(uLevelNormal, t, uLevel).xyz;
+  // A window centred on t: for odd k the k×k texels around it; for even k the (k+1)×(k+1) texels with the outer
+  // rows and columns at half weight (the two ends of a row hold the same subset, so each subset counts once). A
+  // window of k×k texels from t − k/2 (resolve.frag at full resolution) would shift the light by half a texel:
+  // 2^(l−1) pixels at level l, a visible displacement and several per cent of energy at the coarse levels.
   int k = uInterleave;
-  int lo = -(k / 2);
+  int r = k / 2;
+  bool even = (k & 1) == 0;
   vec3 bounded = vec3(0.0), residual = vec3(0.0), emitter = vec3(0.0);
   float weight = 0.0;
-  for (int dy = lo; dy < lo + k; ++dy) {
-    for (int dx = lo; dx < lo + k; ++dx) {
+  for (int dy = -r; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx) {
       ivec2 q = t + ivec2(dx, dy);
       if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
       vec4 bq = texelFetch(uBounded, q, uLevel);
@@ -45,10 +50,11 @@ void main() {
       bool same = (dx == 0 && dy == 0) ||
                   (abs(dq - depth) <= uDepthTolerance * depth && dot(nq, normal) >= uCosNormalTolerance);
       if (!same) continue;
-      bounded += bq.rgb;
-      residual += texelFetch(uResidual, q, uLevel).rgb;
-      emitter += texelFetch(uEmitter, q, uLevel).rgb;
-      weight += 1.0;
+      float w = (even && abs(dx) == r ? 0.5 : 1.0) * (even && abs(dy) == r ? 0.5 : 1.0);
+      bounded += w * bq.rgb;
+      residual += w * texelFetch(uResidual, q, uLevel).rgb;
+      emitter += w * texelFetch(uEmitter, q, uLevel).rgb;
+      weight += w;
     }
   }
   oBounded = vec4(bounded / weight, 1.0);
