@@ -25,8 +25,8 @@ The issue's goal (#15): hier+cull at 512², 1024 and 4096 VPLs, ≥ 4× faster t
 relMSE and no visible blocks at edges (FLIP ≤ 0.02, LDR and HDR). The summary table checks it.
 
 Times are GL timer-query values. On llvmpipe absolute times say nothing about a GPU and move with the machine's load
-(the same frame has taken 2.5× longer ten minutes later): read the ratios. A capture renders one priming frame (64
-VPLs, every option on) first so that every timed frame runs on compiled shaders and allocated targets.
+(the same frame has taken 2.5× longer ten minutes later): read the ratios. A capture renders four priming frames (64
+VPLs, each configuration once) first so that every timed frame runs on compiled shaders and allocated targets.
 
 DIR gets bench_gather.md (the tables, also printed), gather_cost.csv, gather_accuracy.csv, gather_levels.csv and
 captures/ (the capture scripts, capture.json, timings.csv; the EXRs only with --keep-exr). Everything is written to a
@@ -77,8 +77,8 @@ def frame_name(config: str, r: int) -> str:
 
 
 def capture_script(cfg, scene: Path, count: int, extra: dict):
-    frames = [{"name": "prime", "settings": {"vpl_sample.count": cfg["prime_count"], "vpl_gather.cull": True,
-                                             "vpl_gather.hierarchical": True}}]
+    frames = [{"name": f"prime_{name.replace('+', '_')}", "settings": dict(settings, **{"vpl_sample.count": cfg["prime_count"]})}
+              for name, settings in CONFIGS.items()]
     for r in range(cfg["repeats"]):
         for name, settings in CONFIGS.items():
             frames.append({"name": frame_name(name, r), "settings": dict(settings)})

@@ -46,9 +46,9 @@
 #define ML_UNIT_GATHER_BOUNDED 20  // vpl_gather's raw (interleaved) sums
 #define ML_UNIT_GATHER_RESIDUAL 21
 #define ML_UNIT_GATHER_EMITTER 16  // (vpl_gather's resolve binds no RSM)
-// vpl_gather's shading hierarchy and tile culling (passes/vpl_gather/GatherHierarchy.h). The gather itself binds
-// only ML_UNIT_GATHER_NEED (24: the gather binds no SSBC texture) and reads the hierarchy's positions and normals
-// through the G-buffer units; the other units are bound by the hierarchy's own passes.
+// vpl_gather's shading hierarchy and tile culling (passes/vpl_gather/GatherHierarchy.h). The gather itself reads
+// the hierarchy's positions and normals through the G-buffer units and its work list from an SSBO; the other units
+// are bound by the hierarchy's own passes.
 #define ML_UNIT_GATHER_LEVEL_POSITION 8  // mean position per block (xyz), geometry pixels (w)
 #define ML_UNIT_GATHER_LEVEL_NORMAL 9    // mean unit normal (xyz), normal-cone half-angle in radians (w)
 #define ML_UNIT_GATHER_SMOOTH 10         // 1 where a block and its 8 neighbours are one smooth surface
@@ -56,8 +56,10 @@
 #define ML_UNIT_GATHER_TILE_MIN 11       // per 16×16-pixel tile: position bounds min (xyz), geometry pixels (w)
 #define ML_UNIT_GATHER_TILE_MAX 12       // position bounds max (xyz)
 #define ML_UNIT_GATHER_TILE_CONE 13      // normal cone axis (xyz), cos of its half-angle (w)
-#define ML_UNIT_GATHER_NEED 24           // 1 where a level is shaded
+#define ML_UNIT_GATHER_NEED 24           // where a level is shaded: the texel's place in the compact target; R < 0: not
 #define ML_BINDING_GATHER_CULL 4         // SSBO: per tile, one bit per VPL slot that may light it
+#define ML_BINDING_GATHER_LIST 5         // SSBO: per level the count of texels to shade, then their coordinates
+#define ML_GATHER_LIST_LEVELS 8          // counts at the head of the list
 #define ML_UNIT_SSBC_AREA 22      // Σ dA·position, Σ dA
 #define ML_UNIT_SSBC_NORMAL 23    // Σ dA·normal, bounding radius
 #define ML_UNIT_SSBC_SHAPE 24     // min/max view depth, smooth flag, covered pixels

@@ -32,7 +32,11 @@ GatherHierarchy::GatherHierarchy()
       mNeedFlags(fullscreen("passes/vpl_gather/hier_need.frag", "vpl_gather hierarchy need")),
       mBlur(fullscreen("passes/vpl_gather/hier_blur.frag", "vpl_gather hierarchy blur")),
       mSplit(fullscreen("passes/vpl_gather/hier_split.frag", "vpl_gather hierarchy split")),
-      mUpsample(fullscreen("passes/vpl_gather/hier_upsample.frag", "vpl_gather hierarchy upsample")) {}
+      mUpsample(fullscreen("passes/vpl_gather/hier_upsample.frag", "vpl_gather hierarchy upsample")),
+      mScatter(fullscreen("passes/vpl_gather/hier_scatter.frag", "vpl_gather hierarchy scatter")) {
+  const std::vector<uint32_t> zeros(ML_GATHER_LIST_LEVELS + 4, 0u);
+  mListPlaceholder = gl::Buffer(zeros.size() * sizeof(uint32_t), zeros.data(), "vpl_gather.list_placeholder");
+}
 
 bool GatherHierarchy::reload() {
   bool ok = mBase.reload();
@@ -41,6 +45,7 @@ bool GatherHierarchy::reload() {
   ok = mNeedFlags.reload() && ok;
   ok = mBlur.reload() && ok;
   ok = mSplit.reload() && ok;
+  ok = mScatter.reload() && ok;
   return mUpsample.reload() && ok;
 }
 
@@ -58,13 +63,22 @@ void GatherHierarchy::resize(glm::ivec2 size, int top, bool blur) {
   mPosition = pyramid(gl::Format::RGBA32F, "position");
   mNormal = pyramid(gl::Format::RGBA32F, "normal");
   mSmooth = pyramid(gl::Format::R16F, "smooth");
-  mNeed = pyramid(gl::Format::R16F, "need");
+  mNeed = pyramid(gl::Format::RG32F, "place");
   mFinal = pyramid(gl::Format::R16F, "final");
   const char* names[3] = {"bounded", "residual", "emitter"};
   for (int i = 0; i < 3; ++i) {
     mRaw[i] = pyramid(gl::Format::RGBA32F, std::string("raw_") + names[i]);
     mBlurred[i] = blur ? pyramid(gl::Format::RGBA32F, std::string("blurred_") + names[i]) : gl::Texture();
   }
+  mCompactTarget = gl::Framebuffer("vpl_gather compact");
+  for (int i = 0; i < 3; ++i) {
+    mCompact[i] = gl::Texture(gl::Format::RGBA32F, mPadded.x, mPadded.y, 0, gl::Filter::Nearest,
+                              std::string("vpl_gather.hierarchy.compact_") + names[i]);
+    mCompactTarget.attach(mCompact[i], i);
+  }
+  mCompactTarget.finish(3, "vpl_gather compact");
+  mList = gl::Buffer((size_t(ML_GATHER_LIST_LEVELS) + size_t(mPadded.x) * size_t(mPadded.y)) * sizeof(uint32_t),
+                     nullptr, "vpl_gather.list");
   mBaseLevels.clear();
   mSmoothLevels.clear();
   mNeedLevels.clear();
@@ -108,6 +122,8 @@ void GatherHierarchy::prepare(const FrameContext& c) {
   const float normalTolerance =
       float(glm::radians(double(c.settings.getFloat("vpl_gather.hierarchical_normal_tolerance_deg"))));
   const float depthTolerance = c.settings.getFloat("vpl_gather.hierarchical_depth_tolerance");
+  const uint32_t zeros[ML_GATHER_LIST_LEVELS] = {};
+  mList.update(0, sizeof(zeros), zeros);
   // Level 0 from the G-buffer.
   c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
   c.resources.get("gbuffer.normal").bind(ML_UNIT_GBUFFER_NORMAL);
@@ -151,9 +167,12 @@ void GatherHierarchy::needLevel(const FrameContext&, int l, int blurRadius) {
   mNeedFlags.set("uTop", mTop);
   mNeedFlags.set("uLevel", l);
   mNeedFlags.set("uRadius", (l > 0 ? 1 : 0) + blurRadius);
+  mNeedFlags.set("uListWidth", mPadded.x);
+  mList.bindStorage(ML_BINDING_GATHER_LIST);
   mNeedLevels[size_t(l)].bind();
   gl::setViewport(0, 0, mPadded.x >> l, mPadded.y >> l);
   gl::drawFullscreenTriangle();
+  gl::memoryBarrier(gl::kBarrierStorage);
 }
 
 void GatherHierarchy::splitLevel(const FrameContext& c, int l, bool blurred) {
@@ -175,12 +194,32 @@ void GatherHierarchy::splitLevel(const FrameContext& c, int l, bool blurred) {
   gl::drawFullscreenTriangle();
 }
 
-void GatherHierarchy::bindGatherLevel(int l) const {
+void GatherHierarchy::bindGatherLevel(int l, gl::Program& gather) const {
   mPosition.bind(ML_UNIT_GBUFFER_POSITION);
   mNormal.bind(ML_UNIT_GBUFFER_NORMAL);
+  mList.bindStorage(ML_BINDING_GATHER_LIST);
+  gather.set("uListWidth", mPadded.x);
+  mCompactTarget.bind();
+  // Enough rows of the compact target for every texel of the level; fragments past the list's count return.
+  const long texels = long(mPadded.x >> l) * long(mPadded.y >> l);
+  gl::setViewport(0, 0, mPadded.x, int((texels + mPadded.x - 1) / mPadded.x));
+}
+
+void GatherHierarchy::scatterLevel(int l) {
+  mCompact[0].bind(ML_UNIT_GATHER_BOUNDED);
+  mCompact[1].bind(ML_UNIT_GATHER_RESIDUAL);
+  mCompact[2].bind(ML_UNIT_GATHER_EMITTER);
   mNeed.bind(ML_UNIT_GATHER_NEED);
+  mScatter.use();
+  mScatter.set("uLevel", l);
   mRawLevels[size_t(l)].bind();
   gl::setViewport(0, 0, mPadded.x >> l, mPadded.y >> l);
+  gl::drawFullscreenTriangle();
+}
+
+void GatherHierarchy::bindListPlaceholder(gl::Program& gather) const {
+  mListPlaceholder.bindStorage(ML_BINDING_GATHER_LIST);
+  gather.set("uListWidth", 1);
 }
 
 void GatherHierarchy::blurLevel(int l, int interleave, float depthTolerance, float cosNormalTolerance) {

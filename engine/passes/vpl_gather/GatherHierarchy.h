@@ -38,8 +38,13 @@ class GatherHierarchy {
   // blur, k/2), then the caller's gather (bindGatherLevel), the blur (k > 1), and (l >= 1) the refinement that
   // splits the texels whose light is not close to linear.
   void needLevel(const FrameContext& c, int l, int blurRadius);
-  // Binds the level's mean positions and normals (at the G-buffer units), its need flags and its raw target.
-  void bindGatherLevel(int l) const;
+  // Binds the level's mean positions and normals (at the G-buffer units), its work list and the compact target
+  // (viewport set: as many texels as the level has), and sets the gather's uListWidth.
+  void bindGatherLevel(int l, gl::Program& gather) const;
+  // After the level's gather: its results from the compact target back to their texels of the level.
+  void scatterLevel(int l);
+  // Without hierarchical shading: a placeholder at the list's binding (the gather does not read it).
+  void bindListPlaceholder(gl::Program& gather) const;
   void blurLevel(int l, int interleave, float depthTolerance, float cosNormalTolerance);
   void splitLevel(const FrameContext& c, int l, bool blurred);
   int top() const { return mTop; }
@@ -50,9 +55,12 @@ class GatherHierarchy {
   glm::ivec2 mSize{0}, mPadded{0};
   int mTop = -1;
   bool mHasBlur = false;
-  gl::Texture mPosition, mNormal, mSmooth, mNeed, mFinal, mRaw[3], mBlurred[3];
+  gl::Texture mPosition, mNormal, mSmooth, mNeed, mFinal, mRaw[3], mBlurred[3], mCompact[3];
   std::vector<gl::Framebuffer> mBaseLevels, mSmoothLevels, mNeedLevels, mFinalLevels, mRawLevels, mBlurLevels;
-  gl::Program mBase, mReduce, mSmoothFlags, mNeedFlags, mBlur, mSplit, mUpsample;
+  gl::Framebuffer mCompactTarget;
+  // Per level the count of texels to shade (ML_GATHER_LIST_LEVELS counts), then their packed coordinates.
+  gl::Buffer mList, mListPlaceholder;
+  gl::Program mBase, mReduce, mSmoothFlags, mNeedFlags, mBlur, mSplit, mUpsample, mScatter;
 };
 
 class GatherCulling {

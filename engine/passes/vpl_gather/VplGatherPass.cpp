@@ -167,14 +167,15 @@ void VplGatherPass::execute(const FrameContext& c) {
       const int kl = std::max(k >> l, 1);
       mHierarchy.needLevel(c, l, kl / 2);
       c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
-      mHierarchy.bindGatherLevel(l);
       mGather.use();
+      mHierarchy.bindGatherLevel(l, mGather);
       mGather.set("uLevel", l);
       mGather.set("uInterleave", kl);
       mCulling.bindGather(mGather, cull, l);
       bindVplVisibility(c, mGather);
       bindVplTransmittance(c, mGather);
       gl::drawFullscreenTriangle();
+      mHierarchy.scatterLevel(l);
       if (k > 1) mHierarchy.blurLevel(l, kl, depthTolerance, cosNormalTolerance);  // kl = 1: a copy
       if (l > 0) mHierarchy.splitLevel(c, l, k > 1);
     }
@@ -186,6 +187,7 @@ void VplGatherPass::execute(const FrameContext& c) {
   }
   mGather.set("uLevel", 0);
   mCulling.bindGather(mGather, cull, 0);
+  mHierarchy.bindListPlaceholder(mGather);
   mRaw.framebuffer.bind();
   gl::setViewport(0, 0, mRaw.size.x, mRaw.size.y);
   gl::drawFullscreenTriangle();

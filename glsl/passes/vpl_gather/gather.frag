@@ -7,7 +7,8 @@
 // the pixel in block position s of a k×k block sums only VPLs i ≡ s (mod k²) and scales by k²; the resolve pass
 // blurs the blocks back together.
 // Hierarchical shading [NW10]: drawn once per level of the shading hierarchy at that level's size, shading only the
-// texels hier_need.frag marks, at the block's mean position and normal. Culling: the loop visits only the slots
+// texels hier_need.frag listed, at the block's mean position and normal, into a compact target (fragment i of the
+// target shades the list's entry i; hier_scatter.frag puts the results back in place). Culling: the loop visits only the slots
 // cull.comp kept for the texel's 16×16-pixel tile, in the same order (skipped slots add exactly zero).
 #include "common/frame.glsl"
 #include "common/vpl_light.glsl"
@@ -16,14 +17,18 @@
 
 layout(binding = ML_UNIT_GBUFFER_POSITION) uniform sampler2D uPosition;  // G-buffer, or the hierarchy's means
 layout(binding = ML_UNIT_GBUFFER_NORMAL) uniform sampler2D uNormal;
-layout(binding = ML_UNIT_GATHER_NEED) uniform sampler2D uNeed;  // hierarchical: 1 where level uLevel is shaded
 layout(std430, binding = ML_BINDING_GATHER_CULL) readonly buffer CullBits { uint uCullBits[]; };
+layout(std430, binding = ML_BINDING_GATHER_LIST) readonly buffer GatherList {  // hierarchical: the texels to shade
+  uint uListCount[ML_GATHER_LIST_LEVELS];
+  uint uListEntries[];
+};
 
 uniform int uCount;           // VPL slots in the list
 uniform float uBound;         // b (1/m²); negative: no bound (b = ∞)
 uniform int uInterleave;      // k
 uniform int uLevel;           // hierarchical shading: the level shaded (texels of 2^L pixels); 0 otherwise
-uniform int uHierarchical;    // 1: texels come from the hierarchy (uNeed, mean position and normal per block)
+uniform int uHierarchical;    // 1: fragment i shades entry i of level uLevel's work list (mean position and normal)
+uniform int uListWidth;       // hierarchical: width of the compact target
 uniform int uCull;            // 1: loop over the VPL slots the tile's bit mask keeps (cull.comp)
 uniform int uCullWords;       // words per tile
 uniform int uCullTilesX;      // tiles per row
@@ -77,7 +82,12 @@ void main() {
   oBounded = vec4(0.0);
   oResidual = vec4(0.0);
   oEmitter = vec4(0.0);
-  if (uHierarchical != 0 && texelFetch(uNeed, pixel, uLevel).r < 0.5) return;
+  if (uHierarchical != 0) {
+    uint id = uint(pixel.y) * uint(uListWidth) + uint(pixel.x);
+    if (id >= uListCount[uLevel]) return;
+    uint entry = uListEntries[id];
+    pixel = ivec2(int(entry & 0xffffu), int(entry >> 16));
+  }
   vec4 position = texelFetch(uPosition, pixel, uLevel);
   if (position.w == 0.0) return;
   vec3 x = position.xyz;
