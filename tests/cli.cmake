@@ -43,6 +43,11 @@ ml_add_venv_test(cli.BenchIndirectQuick cli 120 ${CMAKE_SOURCE_DIR}/scripts/benc
 ml_add_venv_test(cli.BenchSsbcQuick cli 60 ${CMAKE_SOURCE_DIR}/scripts/bench_ssbc.py --quick
                  --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/ssbc-quick)
 
+# The gather's speed-ups at 48x48 (scripts/bench_gather.py --quick): the benchmark runs, and fails if exact culling
+# changed the image.
+ml_add_venv_test(cli.BenchGatherQuick cli 120 ${CMAKE_SOURCE_DIR}/scripts/bench_gather.py --quick
+                 --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/gather-quick)
+
 # The Python tooling package scripts/mltools (size parser, tables, exit codes, the pass order from `manylights passes`,
 # the venv bootstrap of every script): standard library only, no venv, no renderer.
 add_test(NAME cli.Mltools COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mltools.py)

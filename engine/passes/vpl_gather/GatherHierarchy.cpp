@@ -33,7 +33,8 @@ GatherHierarchy::GatherHierarchy()
       mBlur(fullscreen("passes/vpl_gather/hier_blur.frag", "vpl_gather hierarchy blur")),
       mSplit(fullscreen("passes/vpl_gather/hier_split.frag", "vpl_gather hierarchy split")),
       mUpsample(fullscreen("passes/vpl_gather/hier_upsample.frag", "vpl_gather hierarchy upsample")),
-      mScatter(fullscreen("passes/vpl_gather/hier_scatter.frag", "vpl_gather hierarchy scatter")) {
+      mScatter(fullscreen("passes/vpl_gather/hier_scatter.frag", "vpl_gather hierarchy scatter")),
+      mFill(fullscreen("passes/vpl_gather/hier_fill.frag", "vpl_gather hierarchy fill")) {
   const std::vector<uint32_t> zeros(ML_GATHER_LIST_LEVELS + 4, 0u);
   mListPlaceholder = gl::Buffer(zeros.size() * sizeof(uint32_t), zeros.data(), "vpl_gather.list_placeholder");
 }
@@ -46,6 +47,7 @@ bool GatherHierarchy::reload() {
   ok = mBlur.reload() && ok;
   ok = mSplit.reload() && ok;
   ok = mScatter.reload() && ok;
+  ok = mFill.reload() && ok;
   return mUpsample.reload() && ok;
 }
 
@@ -69,6 +71,7 @@ void GatherHierarchy::resize(glm::ivec2 size, int top, bool blur) {
   for (int i = 0; i < 3; ++i) {
     mRaw[i] = pyramid(gl::Format::RGBA32F, std::string("raw_") + names[i]);
     mBlurred[i] = blur ? pyramid(gl::Format::RGBA32F, std::string("blurred_") + names[i]) : gl::Texture();
+    mFilled[i] = pyramid(gl::Format::RGBA32F, std::string("filled_") + names[i]);
   }
   mCompactTarget = gl::Framebuffer("vpl_gather compact");
   for (int i = 0; i < 3; ++i) {
@@ -85,6 +88,7 @@ void GatherHierarchy::resize(glm::ivec2 size, int top, bool blur) {
   mFinalLevels.clear();
   mRawLevels.clear();
   mBlurLevels.clear();
+  mFillLevels.clear();
   for (int l = 0; l < levels; ++l) {
     const std::string suffix = " level " + std::to_string(l);
     gl::Framebuffer base("vpl_gather hierarchy" + suffix);
@@ -109,6 +113,10 @@ void GatherHierarchy::resize(glm::ivec2 size, int top, bool blur) {
     for (int i = 0; i < 3; ++i) raw.attachLevel(mRaw[i], i, l);
     raw.finish(3, "vpl_gather raw");
     mRawLevels.push_back(std::move(raw));
+    gl::Framebuffer fill("vpl_gather filled" + suffix);
+    for (int i = 0; i < 3; ++i) fill.attachLevel(mFilled[i], i, l);
+    fill.finish(3, "vpl_gather filled");
+    mFillLevels.push_back(std::move(fill));
     if (blur) {
       gl::Framebuffer b("vpl_gather blurred" + suffix);
       for (int i = 0; i < 3; ++i) b.attachLevel(mBlurred[i], i, l);
@@ -239,8 +247,40 @@ void GatherHierarchy::blurLevel(int l, int interleave, float depthTolerance, flo
   gl::drawFullscreenTriangle();
 }
 
+void GatherHierarchy::fillLevels(const FrameContext& c, bool blurred) {
+  const gl::Texture* source = blurred ? mBlurred : mRaw;
+  mPosition.bind(ML_UNIT_GATHER_LEVEL_POSITION);
+  mNormal.bind(ML_UNIT_GATHER_LEVEL_NORMAL);
+  mSmooth.bind(ML_UNIT_GATHER_SMOOTH);
+  source[0].bind(ML_UNIT_GATHER_BOUNDED);
+  source[1].bind(ML_UNIT_GATHER_RESIDUAL);
+  source[2].bind(ML_UNIT_GATHER_EMITTER);
+  mFill.use();
+  mFill.set("uImageSize", mSize);
+  mFill.set("uTop", mTop);
+  mFill.set("uCosNormalTolerance", cosTolerance(c));
+  mFill.set("uDepthTolerance", c.settings.getFloat("vpl_gather.hierarchical_depth_tolerance"));
+  const unsigned units[3] = {ML_UNIT_SOURCE, ML_UNIT_SOURCE_2, ML_UNIT_GATHER_TILE_MIN};
+  for (int l = mTop; l >= 1; --l) {
+    for (int i = 0; i < 3; ++i) {
+      // The level above as the pyramid's only level while level l is drawn (at the top: not read).
+      const gl::Texture& above = l < mTop ? mFilled[i] : source[i];
+      if (l < mTop) mFilled[i].setLevelRange(l + 1, l + 1);
+      above.bind(units[i]);
+    }
+    mFill.set("uLevel", l);
+    mFillLevels[size_t(l)].bind();
+    gl::setViewport(0, 0, mPadded.x >> l, mPadded.y >> l);
+    gl::drawFullscreenTriangle();
+  }
+  for (int i = 0; i < 3; ++i) mFilled[i].setLevelRange(0, mTop);
+}
+
 void GatherHierarchy::bindUpsample(const FrameContext& c, bool blurred) {
   const gl::Texture* source = blurred ? mBlurred : mRaw;
+  mFilled[0].bind(ML_UNIT_SOURCE);
+  mFilled[1].bind(ML_UNIT_SOURCE_2);
+  mFilled[2].bind(ML_UNIT_GATHER_TILE_MIN);
   c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
   c.resources.get("gbuffer.normal").bind(ML_UNIT_GBUFFER_NORMAL);
   c.resources.get("gbuffer.albedo").bind(ML_UNIT_GBUFFER_ALBEDO);

@@ -47,6 +47,8 @@ class GatherHierarchy {
   void bindListPlaceholder(gl::Program& gather) const;
   void blurLevel(int l, int interleave, float depthTolerance, float cosNormalTolerance);
   void splitLevel(const FrameContext& c, int l, bool blurred);
+  // After every level: the cascaded upsampling, levels top..1 (hier_fill.frag).
+  void fillLevels(const FrameContext& c, bool blurred);
   int top() const { return mTop; }
   // Binds what hier_upsample.frag reads and uses it (the caller binds the outputs and draws).
   void bindUpsample(const FrameContext& c, bool blurred);
@@ -55,12 +57,14 @@ class GatherHierarchy {
   glm::ivec2 mSize{0}, mPadded{0};
   int mTop = -1;
   bool mHasBlur = false;
-  gl::Texture mPosition, mNormal, mSmooth, mNeed, mFinal, mRaw[3], mBlurred[3], mCompact[3];
-  std::vector<gl::Framebuffer> mBaseLevels, mSmoothLevels, mNeedLevels, mFinalLevels, mRawLevels, mBlurLevels;
+  gl::Texture mPosition, mNormal, mSmooth, mNeed, mFinal, mRaw[3], mBlurred[3], mCompact[3],
+      mFilled[3];
+  std::vector<gl::Framebuffer> mBaseLevels, mSmoothLevels, mNeedLevels, mFinalLevels, mRawLevels, mBlurLevels,
+      mFillLevels;
   gl::Framebuffer mCompactTarget;
   // Per level the count of texels to shade (ML_GATHER_LIST_LEVELS counts), then their packed coordinates.
   gl::Buffer mList, mListPlaceholder;
-  gl::Program mBase, mReduce, mSmoothFlags, mNeedFlags, mBlur, mSplit, mUpsample, mScatter;
+  gl::Program mBase, mReduce, mSmoothFlags, mNeedFlags, mBlur, mSplit, mUpsample, mScatter, mFill;
 };
 
 class GatherCulling {

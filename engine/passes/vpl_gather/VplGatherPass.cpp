@@ -77,14 +77,17 @@ void VplGatherPass::registerSettings(PropertyRegistry& r) {
   r.addInt("vpl_gather.hierarchical_levels", 4, 1, kGatherMaxLevels, "levels",
            "the coarsest level of hierarchical shading: blocks of 2^L × 2^L pixels");
   r.addFloat("vpl_gather.hierarchical_normal_tolerance_deg", 10.0, 0.0, 90.0, "deg",
-             "hierarchical shading: a block is smooth when its normals, and those of its 8 neighbours, lie within "
-             "this angle of its mean normal");
+             "hierarchical shading: a block is smooth (may be shaded as one) when it holds no discontinuity and its "
+             "normals lie within this angle of its mean normal; also the test of which neighbours are on the same "
+             "surface when interpolating");
   r.addFloat("vpl_gather.hierarchical_depth_tolerance", 0.005, 0.0, 1.0, "",
              "hierarchical shading: a neighbour farther than this fraction of the view distance from a pixel's (or "
              "block's) tangent plane is a discontinuity");
-  r.addFloat("vpl_gather.hierarchical_refine", 0.02, 0.0, 10.0, "",
-             "hierarchical shading: a block whose shaded light departs from linear (second difference to its "
-             "neighbours) by more than this fraction of its own is refined (0: refine everything)");
+  r.addFloat("vpl_gather.hierarchical_refine", 0.1, 0.0, 10.0, "",
+             "hierarchical shading: a shaded block is refined (its pixels go to a finer level) when interpolating "
+             "there would be off by more than this fraction of its own light (per direction: second difference / 8 "
+             "to its neighbours on the surface, or half the first difference where one side is another surface); "
+             "0: refine everything, large: never");
   r.addFloat("vpl_gather.blur_depth_tolerance", 0.05, 0.0, 10.0, "",
              "neighbours whose view depth differs by more than this fraction are not blurred together");
   r.addFloat("vpl_gather.blur_normal_tolerance_deg", 25.0, 0.0, 180.0, "deg",
@@ -179,6 +182,7 @@ void VplGatherPass::execute(const FrameContext& c) {
       if (k > 1) mHierarchy.blurLevel(l, kl, depthTolerance, cosNormalTolerance);  // kl = 1: a copy
       if (l > 0) mHierarchy.splitLevel(c, l, k > 1);
     }
+    mHierarchy.fillLevels(c, k > 1);
     mHierarchy.bindUpsample(c, k > 1);
     out.bind();
     gl::setViewport(0, 0, c.camera.width, c.camera.height);

@@ -1,7 +1,8 @@
 #version 450 core
 // Hierarchical shading's last step, per pixel: its level L is the coarsest whose block is final (smooth,
-// hier_smooth.frag, and not split by hier_split.frag; 0 = the pixel itself); at L >= 1 the irradiance is interpolated bilinearly between the four nearest shaded
-// texels of level L that lie on the pixel's surface (mean normal within the normal tolerance of the pixel's, mean
+// hier_smooth.frag, and not split by hier_split.frag; 0 = the pixel itself); at L >= 1 the irradiance is
+// interpolated bilinearly between the four nearest texels of the filled level 1 (hier_fill.frag: level L's shading
+// carried down level by level) that lie on the pixel's surface (mean normal within the normal tolerance of the pixel's, mean
 // position on its tangent plane within the depth tolerance × the view distance), weights renormalised over them;
 // the pixel's own block is always one (it is smooth). Then L = ρ_x/π · E, as resolve.frag does.
 #include "common/math.glsl"
@@ -17,6 +18,9 @@ layout(binding = ML_UNIT_GATHER_FINAL) uniform sampler2D uFinal;
 layout(binding = ML_UNIT_GATHER_BOUNDED) uniform sampler2D uBounded;
 layout(binding = ML_UNIT_GATHER_RESIDUAL) uniform sampler2D uResidual;
 layout(binding = ML_UNIT_GATHER_EMITTER) uniform sampler2D uEmitter;
+layout(binding = ML_UNIT_SOURCE) uniform sampler2D uFilledBounded;  // hier_fill.frag's pyramid (level 1 is read)
+layout(binding = ML_UNIT_SOURCE_2) uniform sampler2D uFilledResidual;
+layout(binding = ML_UNIT_GATHER_TILE_MIN) uniform sampler2D uFilledEmitter;
 uniform int uTop;
 uniform float uCosNormalTolerance;
 uniform float uDepthTolerance;  // fraction of the view distance
@@ -48,25 +52,28 @@ void main() {
     residual = texelFetch(uResidual, pixel, 0).rgb;
     emitter = texelFetch(uEmitter, pixel, 0).rgb;
   } else {
-    ivec2 size = textureSize(uBounded, level);
-    vec2 u = (vec2(pixel) + 0.5) / float(1 << level) - 0.5;
+    // Pixels at level >= 1 all interpolate from the filled level 1 (hier_fill.frag), continuous across borders.
+    const int from = 1;
+    ivec2 size = textureSize(uFilledBounded, from);
+    vec2 u = (vec2(pixel) + 0.5) / float(1 << from) - 0.5;
     ivec2 i0 = ivec2(floor(u));
     vec2 f = u - vec2(i0);
     vec3 x = texelFetch(uPosition, pixel, 0).xyz, n = normalize(normal.xyz);
     float tolerance = uDepthTolerance * distance(x, uView.positionNear.xyz);
     float weight = 0.0;
+    ivec2 parent = pixel >> from;
     for (int c = 0; c < 4; ++c) {
       ivec2 o = ivec2(c & 1, c >> 1);
       ivec2 q = i0 + o;
       if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
-      vec4 bq = texelFetch(uBounded, q, level);
+      vec4 bq = texelFetch(uFilledBounded, q, from);
       if (bq.a < 0.5) continue;
-      if (q != own && (dot(n, texelFetch(uLevelNormal, q, level).xyz) < uCosNormalTolerance ||
-                       abs(dot(n, texelFetch(uLevelPosition, q, level).xyz - x)) > tolerance)) continue;
+      if (q != parent && (dot(n, texelFetch(uLevelNormal, q, from).xyz) < uCosNormalTolerance ||
+                          abs(dot(n, texelFetch(uLevelPosition, q, from).xyz - x)) > tolerance)) continue;
       float w = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
       bounded += w * bq.rgb;
-      residual += w * texelFetch(uResidual, q, level).rgb;
-      emitter += w * texelFetch(uEmitter, q, level).rgb;
+      residual += w * texelFetch(uFilledResidual, q, from).rgb;
+      emitter += w * texelFetch(uFilledEmitter, q, from).rgb;
       weight += w;
     }
     if (weight > 0.0) {
@@ -74,9 +81,9 @@ void main() {
       residual /= weight;
       emitter /= weight;
     } else {
-      bounded = texelFetch(uBounded, own, level).rgb;
-      residual = texelFetch(uResidual, own, level).rgb;
-      emitter = texelFetch(uEmitter, own, level).rgb;
+      bounded = texelFetch(uFilledBounded, parent, from).rgb;
+      residual = texelFetch(uFilledResidual, parent, from).rgb;
+      emitter = texelFetch(uFilledEmitter, parent, from).rgb;
     }
   }
   vec3 albedo = texelFetch(uAlbedo, pixel, 0).rgb * ML_INV_PI;
