@@ -83,7 +83,7 @@ void VplGatherPass::registerSettings(PropertyRegistry& r) {
   r.addFloat("vpl_gather.hierarchical_depth_tolerance", 0.005, 0.0, 1.0, "",
              "hierarchical shading: a neighbour farther than this fraction of the view distance from a pixel's (or "
              "block's) tangent plane is a discontinuity");
-  r.addFloat("vpl_gather.hierarchical_refine", 0.1, 0.0, 10.0, "",
+  r.addFloat("vpl_gather.hierarchical_refine", 0.5, 0.0, 10.0, "",
              "hierarchical shading: a shaded block is refined (its pixels go to a finer level) when interpolating "
              "there would be off by more than this fraction of its own light (per direction: second difference / 8 "
              "to its neighbours on the surface, or half the first difference where one side is another surface); "
