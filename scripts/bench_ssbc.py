@@ -2,11 +2,13 @@
 """Screen-space bias compensation (SSBC): what its iterations cost against the gather, measured in one run.
 
     build/venv/bin/python scripts/bench_ssbc.py -o DIR [--exe build/app/manylights] [--size 256x256]
-                                                [--frames N] [--quick] [--keep-exr]
+                                                [--frames N] [--set KEY=VALUE ...] [--quick] [--keep-exr]
 
 On scenes/cornell_spot.json (exact visibility, 4 bounces, bound b = vpl_gather.bound = 4, interleave 1,
 ssbc.max_radius 64, ssbc.refine_ratio 0.25) one `manylights capture` per VPL count (1024 and 4096) renders, from
-the same VPLs, ssbc.iterations = 0 and, for each integrator (hierarchical, brute), ssbc.iterations = 1, 2, 3.
+the same VPLs, ssbc.iterations = 0 and, for each integrator (hierarchical; hierarchical at ssbc.scale 2, one
+receiver per 2×2 pixels; brute), ssbc.iterations = 1, 2, 3. --set applies a setting to every frame (e.g.
+vpl_gather.hierarchical=true: SSBC's share of a frame whose gather is hierarchical).
 Reported for every frame:
 
   * the median GPU time of the `ssbc` pass (all its iterations together), of `vpl_gather` and of the frame (sum of
@@ -54,6 +56,7 @@ Exit status: 0 success, 1 runtime failure (the renderer or a library failed), 2 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import sys
@@ -75,7 +78,11 @@ from mltools.sizes import parse_size  # noqa: E402
 from mltools.tables import fmt, section, write_csv  # noqa: E402
 
 CORNELL = ROOT / "scenes" / "cornell_spot.json"
-INTEGRATORS = ("hierarchical", "brute")
+# The integrators compared (frame name -> settings): brute force is the reference of the others.
+INTEGRATORS = {"hierarchical": {"ssbc.integrator": "hierarchical"},
+               "hierarchical_s2": {"ssbc.integrator": "hierarchical", "ssbc.scale": 2},
+               "brute": {"ssbc.integrator": "brute"}}
+FAST = [name for name in INTEGRATORS if name != "brute"]
 COURSE = {1: 26.0, 2: 61.0}   # the course's frame time increase (%) for 1 and 2 iterations
 GOAL = (2, 30.0)              # at most +30 % for two iterations
 
@@ -119,17 +126,21 @@ def capture_script(cfg, size, count):
     frames = [{"name": "prime_off", "settings": {"vpl_sample.count": prime}},
               {"name": "it0", "layers": ["residual", "depth"]},
               {"name": "prime_on", "settings": {"vpl_sample.count": prime, "ssbc.iterations": 1,
-                                                "ssbc.integrator": "hierarchical"}}]
-    for integrator in INTEGRATORS:
+                                                "ssbc.integrator": "hierarchical"}},
+              {"name": "prime_s2", "settings": {"vpl_sample.count": prime, "ssbc.iterations": 1,
+                                                "ssbc.integrator": "hierarchical", "ssbc.scale": 2}}]
+    for integrator, variant in INTEGRATORS.items():
         for n in cfg["iterations"]:
             frames.append({"name": frame_name(integrator, n), "layers": ssbc_layers,
-                           "settings": {"ssbc.iterations": n, "ssbc.integrator": integrator}})
-    return {"version": 1, "scene": str(CORNELL),
-            "settings": {"render.size": list(size), "output.exr_pixel_type": "float", "vpl_gather.enabled": True,
-                         "vpl_sample.count": count, "vpl_sample.bounces": cfg["bounces"],
-                         "vpl_gather.bound": cfg["bound"], "vpl_gather.visibility": "exact",
-                         "vpl_gather.interleave": 1, "ssbc.iterations": 0, "ssbc.max_radius": cfg["max_radius"],
-                         "ssbc.refine_ratio": cfg["refine_ratio"]},
+                           "settings": dict(variant, **{"ssbc.iterations": n,
+                                                        "ssbc.scale": variant.get("ssbc.scale", 1)})})
+    settings = {"render.size": list(size), "output.exr_pixel_type": "float", "vpl_gather.enabled": True,
+                "vpl_sample.count": count, "vpl_sample.bounces": cfg["bounces"],
+                "vpl_gather.bound": cfg["bound"], "vpl_gather.visibility": "exact",
+                "vpl_gather.interleave": 1, "ssbc.iterations": 0, "ssbc.max_radius": cfg["max_radius"],
+                "ssbc.refine_ratio": cfg["refine_ratio"], "ssbc.scale": 1}
+    settings.update(cfg.get("extra", {}))
+    return {"version": 1, "scene": str(CORNELL), "settings": settings,
             "outputs": ["exr"], "layers": ["depth"],
             "timing": {"warmup": 0, "frames": cfg["frames"]}, "frames": frames}
 
@@ -175,20 +186,21 @@ def measure(cfg, count, summary, folder):
              "gather_median": float(np.median(gathers)), "rest_min": min(rest), "rest_max": max(rest),
              "rest_median": rest_median}
     accuracy = []
-    for n in cfg["iterations"]:
-        (h, res_h), (b, res_b) = images[("hierarchical", n)], images[("brute", n)]
-        norm_b = float(np.sqrt((b * b).sum()))
-        ch = next(c for c in cost if c["integrator"] == "hierarchical" and c["iterations"] == n)
-        cb = next(c for c in cost if c["integrator"] == "brute" and c["iterations"] == n)
-        accuracy.append({
-            "count": count, "iterations": n,
-            "rel_l2": float(np.sqrt(((h - b) ** 2).sum())) / norm_b if norm_b > 0 else float("nan"),
-            "energy": float(h.sum()) / float(b.sum()) if b.sum() > 0 else float("nan"),
-            "recovered_h": float(h.sum()) / float(res_h.sum()) if res_h.sum() > 0 else float("nan"),
-            "recovered_b": float(b.sum()) / float(res_b.sum()) if res_b.sum() > 0 else float("nan"),
-            "time_ratio": cb["ssbc_ms"] / ch["ssbc_ms"], "samples_ratio": cb["samples_mean"] / ch["samples_mean"]
-            if ch["samples_mean"] else float("nan"),
-            "residual_same": bool(np.array_equal(res_h, res_b))})
+    for fast in FAST:
+        for n in cfg["iterations"]:
+            (h, res_h), (b, res_b) = images[(fast, n)], images[("brute", n)]
+            norm_b = float(np.sqrt((b * b).sum()))
+            ch = next(c for c in cost if c["integrator"] == fast and c["iterations"] == n)
+            cb = next(c for c in cost if c["integrator"] == "brute" and c["iterations"] == n)
+            accuracy.append({
+                "count": count, "integrator": fast, "iterations": n,
+                "rel_l2": float(np.sqrt(((h - b) ** 2).sum())) / norm_b if norm_b > 0 else float("nan"),
+                "energy": float(h.sum()) / float(b.sum()) if b.sum() > 0 else float("nan"),
+                "recovered_h": float(h.sum()) / float(res_h.sum()) if res_h.sum() > 0 else float("nan"),
+                "recovered_b": float(b.sum()) / float(res_b.sum()) if res_b.sum() > 0 else float("nan"),
+                "time_ratio": cb["ssbc_ms"] / ch["ssbc_ms"], "samples_ratio": cb["samples_mean"] / ch["samples_mean"]
+                if ch["samples_mean"] else float("nan"),
+                "residual_same": bool(np.array_equal(res_h, res_b))})
     return cost, accuracy, noise, int(covered.sum()), covered.size
 
 
@@ -203,7 +215,7 @@ def plot(cfg, cost, path: Path) -> bool:
         return False
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     for count in cfg["counts"]:
-        for integrator, style in (("hierarchical", "o-"), ("brute", "s--")):
+        for integrator, style in (("hierarchical", "o-"), ("hierarchical_s2", "^-"), ("brute", "s--")):
             rows = [c for c in cost if c["count"] == count and c["iterations"] == 0] + \
                    [c for c in cost if c["count"] == count and c["integrator"] == integrator]
             its = [c["iterations"] for c in rows]
@@ -264,28 +276,29 @@ def tables(cfg, cost, accuracy, noise, covered, order):
           ["VPLs", "frame", "total"] + passes,
           [[c["count"], frame_name(c["integrator"], c["iterations"]), fmt(c["frame_ms"], 0)]
            + [fmt(c["passes"].get(p, float("nan")), 1) for p in passes] for c in cost])
-    table("Hierarchical against brute force (the reference integrator), same frame otherwise",
-          ["VPLs", "iterations", "rel. L2 ‖h − b‖/‖b‖", "energy Σh / Σb", "Σ comp / Σ residual: hier.", "brute",
-           "ssbc time brute / hier.", "samples brute / hier. (it 1)"],
-          [[a["count"], a["iterations"], fmt(a["rel_l2"], kind="e"), fmt(a["energy"], 4), fmt(a["recovered_h"], 4),
+    table("Hierarchical (ssbc.scale 1 and 2) against brute force (the reference integrator), same frame otherwise",
+          ["VPLs", "integrator", "iterations", "rel. L2 ‖h − b‖/‖b‖", "energy Σh / Σb", "Σ comp / Σ residual: hier.",
+           "brute", "ssbc time brute / hier.", "samples brute / hier. (it 1)"],
+          [[a["count"], a["integrator"], a["iterations"], fmt(a["rel_l2"], kind="e"), fmt(a["energy"], 4), fmt(a["recovered_h"], 4),
             fmt(a["recovered_b"], 4), fmt(a["time_ratio"], 2), fmt(a["samples_ratio"], 2)] for a in accuracy],
           "Over the covered pixels, RGB, of the `compensation` layer (sum of the iterations). `residual` is the "
           "gather's clamped-away part Σ ρ/π·Φ/π·max(G − b, 0)·V, a scale to read the compensation against (SSBC "
           "estimates the clamped energy from what the screen sees; it is not the same sum).")
     rows = []
     for count in cfg["counts"]:
-        for n in sorted(COURSE):
-            c = next((c for c in cost if c["count"] == count and c["integrator"] == "hierarchical"
+        for fast in FAST:
+          for n in sorted(COURSE):
+            c = next((c for c in cost if c["count"] == count and c["integrator"] == fast
                       and c["iterations"] == n), None)
             if c is None:
                 continue
             met = [a <= GOAL[1] for a in (c["added"], c["added_median"])]
             verdict = ("yes" if all(met) else "no" if not any(met) else "borderline") if n == GOAL[0] else "–"
-            rows.append([count, n, fmt(c["added"], 1, "%"), fmt(c["added_median"], 1, "%"),
+            rows.append([count, fast, n, fmt(c["added"], 1, "%"), fmt(c["added_median"], 1, "%"),
                          fmt(c["increase"], 1, "%"), fmt(c["ssbc_over_gather"], 3), f"+{COURSE[n]:g} %",
                          f"≤ +{GOAL[1]:g} %" if n == GOAL[0] else "–", verdict])
     table("The issue's yardstick: hierarchical SSBC against the course",
-          ["VPLs", "iterations", "added: this frame", "added: capture median", "frame vs it 0", "ssbc / gather",
+          ["VPLs", "integrator", "iterations", "added: this frame", "added: capture median", "frame vs it 0", "ssbc / gather",
            "course", "goal", "goal met (both added)"], rows,
           "The course's figures are on a 2012 GPU with its own gather; on llvmpipe the frame's other passes weigh "
           "differently (ssbc / gather is the more portable ratio).")
@@ -300,6 +313,15 @@ def run(args, argv):
         if not 1 <= args.frames <= 100:
             raise BadInput(f"command line: --frames: {args.frames}: must be in [1, 100]")
         cfg["frames"] = args.frames
+    cfg["extra"] = {}
+    for kv in args.set or []:
+        if "=" not in kv:
+            raise BadInput(f"command line: --set {kv!r}: expected key=value")
+        k, v = kv.split("=", 1)
+        try:
+            cfg["extra"][k] = json.loads(v)
+        except ValueError:
+            cfg["extra"][k] = v
     exe = check_exe(args.exe)
     if not CORNELL.is_file():
         raise BadInput(f"{CORNELL}: scene not found")
@@ -344,10 +366,10 @@ def build(args, argv, cfg, exe: Path, tmp: Path):
                 c["gather_ms"], c["frame_ms"], c["ssbc_over_gather"], c["added"], c["added_median"], c["increase"],
                 c["samples_mean"], c["samples_max"], c["capped"]] + [c["passes"].get(p) for p in passes] for c in cost])
     write_csv(tmp / "ssbc_accuracy.csv",
-              ["vpl_count", "iterations", "rel_l2_hier_vs_brute", "energy_ratio_hier_vs_brute",
+              ["vpl_count", "integrator", "iterations", "rel_l2_hier_vs_brute", "energy_ratio_hier_vs_brute",
                "compensation_over_residual_hier", "compensation_over_residual_brute", "ssbc_time_brute_over_hier",
                "samples_brute_over_hier"],
-              [[a["count"], a["iterations"], a["rel_l2"], a["energy"], a["recovered_h"], a["recovered_b"],
+              [[a["count"], a["integrator"], a["iterations"], a["rel_l2"], a["energy"], a["recovered_h"], a["recovered_b"],
                 a["time_ratio"], a["samples_ratio"]] for a in accuracy])
     plotted = plot(cfg, cost, tmp / "ssbc_cost.png")
     if not all(a["residual_same"] for a in accuracy):
@@ -380,6 +402,8 @@ def main(argv=None):
     ap.add_argument("--exe", default=str(DEFAULT_EXE))
     ap.add_argument("--size", metavar="WxH", help="image size (default 256x256, --quick 32x32)")
     ap.add_argument("--frames", type=int, metavar="N", help="timed frames per configuration (default 1)")
+    ap.add_argument("--set", action="append", metavar="KEY=VALUE",
+                    help="a setting for every frame, e.g. vpl_gather.hierarchical=true (repeatable)")
     ap.add_argument("--quick", action="store_true", help="tiny images, few VPLs, one timed frame (smoke test)")
     ap.add_argument("--keep-exr", action="store_true", help="keep the EXRs in DIR/captures/<capture>/")
     args = ap.parse_args(argv)

@@ -149,6 +149,38 @@ TEST_F(SsbcGpu, HierarchicalAgreesWithBruteForce) {
   EXPECT_LT(hierSamples, 0.5 * bruteSamples);
 }
 
+TEST_F(SsbcGpu, LowResolutionReceiversAgreeWithEveryPixel) {
+  // ssbc.scale 2 and 3 against scale 1 (same integrator, same frame otherwise): the compensation is smooth on each
+  // surface, so interpolating one receiver per block keeps its energy and most of its detail; no NaN.
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  const glm::ivec2 size(96, 96);
+  auto render = [&](int scale) {
+    Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=256", "ssbc.iterations=2",
+                                                        "ssbc.scale=" + std::to_string(scale)}));
+    return renderLayers(renderer, scene.camera, {"compensation", "compensation_1", "compensation_2", "ssbc_samples"});
+  };
+  const LayeredImage full = render(1);
+  for (int scale : {2, 3}) {
+    const LayeredImage low = render(scale);
+    for (const char* name : {"compensation_1", "compensation_2", "compensation", "ssbc_samples"})
+      for (float v : layer(low, name).data) ASSERT_TRUE(std::isfinite(v)) << name;
+    for (const char* name : {"compensation_1", "compensation"}) {
+      const double ratio = sumOf(layer(low, name)) / sumOf(layer(full, name));
+      double num = 0.0, den = 0.0;
+      for (size_t i = 0; i < layer(full, name).data.size(); ++i) {
+        if (i % 4 == 3) continue;
+        const double d = double(layer(low, name).data[i]) - layer(full, name).data[i];
+        num += d * d;
+        den += double(layer(full, name).data[i]) * layer(full, name).data[i];
+      }
+      std::printf("ssbc scale %d vs 1, %s: energy %.4f, relative L2 error %.4f\n", scale, name, ratio,
+                  std::sqrt(num / den));
+      EXPECT_NEAR(ratio, 1.0, 0.02) << name << ", scale " << scale;
+      EXPECT_LT(std::sqrt(num / den), 0.05) << name << ", scale " << scale;
+    }
+  }
+}
+
 TEST_F(SsbcGpu, IntegratingSphereMovesTowardTheAnalyticIrradiance) {
   // On a sphere G = 1/(4R²) for every pair, so with b below it one iteration gives every visible pixel the same
   // ρ/π · (G − b) · Σ_visible dA_y L(y): the camera's share of the sphere bounds what can be restored.

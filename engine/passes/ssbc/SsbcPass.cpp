@@ -70,6 +70,10 @@ void SsbcPass::registerSettings(PropertyRegistry& r) {
              "hierarchical: a node is not one smooth surface when its view depths span more than this fraction");
   r.addFloat("ssbc.smooth_normal_tolerance_deg", 15.0, 0.0, 180.0, "deg",
              "hierarchical: ... or when a child's normal is farther than this from the node's mean normal");
+  r.addInt("ssbc.scale", 1, 1, 4, "pixels",
+           "s: integrate at one receiver per s×s pixel block and interpolate to the pixels on the same surface "
+           "(ssbc.smooth_* tolerances); pixels no receiver shares a surface with integrate at themselves; 1 = every "
+           "pixel");
 }
 
 bool SsbcPass::needed(const Settings& s) {
@@ -92,6 +96,8 @@ SsbcPass::SsbcPass()
                       "", "ssbc radiance reduce"),
       mIntegrate({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ssbc/integrate.frag"}},
                  "", "ssbc integrate"),
+      mUpsample({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ssbc/upsample.frag"}},
+                "", "ssbc upsample"),
       mSum({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ssbc/sum.frag"}}, "",
            "ssbc sum") {}
 
@@ -101,12 +107,30 @@ bool SsbcPass::reloadShaders() {
   ok = mRadiance0.reload() && ok;
   ok = mRadianceReduce.reload() && ok;
   ok = mIntegrate.reload() && ok;
+  ok = mUpsample.reload() && ok;
   return mSum.reload() && ok;
 }
 
 void SsbcPass::setup(const FrameContext& c) {
   const glm::ivec2 size{c.camera.width, c.camera.height};
   const int levels = startLevelFor(c.settings.getInt("ssbc.max_radius")) + 1;
+  const int scale = c.settings.getInt("ssbc.scale");
+  if (scale != mScale || size != mSize) {
+    mScale = scale;
+    if (scale > 1) {
+      const glm::ivec2 low = (size + (scale - 1)) / scale;
+      mLowColour = gl::Texture(gl::Format::RGBA32F, low.x, low.y, 0, gl::Filter::Nearest, "ssbc.low_colour");
+      mLowStats = gl::Texture(gl::Format::RGBA32F, low.x, low.y, 0, gl::Filter::Nearest, "ssbc.low_stats");
+      mLowTarget = gl::Framebuffer("ssbc low resolution");
+      mLowTarget.attach(mLowColour, 0);
+      mLowTarget.attach(mLowStats, 1);
+      mLowTarget.finish(2, "ssbc low resolution");
+    } else {
+      mLowColour = gl::Texture();
+      mLowStats = gl::Texture();
+      mLowTarget = gl::Framebuffer();
+    }
+  }
   if (size != mSize || levels != mLevels) {
     mSize = size;
     mLevels = levels;
@@ -146,6 +170,18 @@ void SsbcPass::setup(const FrameContext& c) {
   }
 }
 
+void SsbcPass::setIntegrateUniforms(const FrameContext& c, gl::Program& p, float pixelSize, int scale) {
+  p.set("uIntegrator", c.settings.getEnum("ssbc.integrator") == "brute" ? ML_SSBC_BRUTE : ML_SSBC_HIERARCHICAL);
+  p.set("uBound", c.settings.getFloat("vpl_gather.bound"));
+  p.set("uPixelSize", pixelSize);
+  p.set("uNearPlane", c.camera.nearPlane);
+  p.set("uMaxRadius", c.settings.getInt("ssbc.max_radius"));
+  p.set("uLevels", mLevels);
+  p.set("uRefineRatio", c.settings.getFloat("ssbc.refine_ratio"));
+  p.set("uSize", mSize);
+  p.set("uScale", scale);
+}
+
 const gl::Texture& SsbcPass::colour(const FrameContext& c, int i) const {
   if (i < kPublishedIterations) return c.resources.get("ssbc.iteration_" + std::to_string(i + 1));
   return mIterations[size_t(i)].ownColour;
@@ -159,7 +195,6 @@ const gl::Framebuffer& SsbcPass::iterationFramebuffer(const FrameContext& c, int
 
 void SsbcPass::execute(const FrameContext& c) {
   const int iterations = c.settings.getInt("ssbc.iterations");
-  const float bound = c.settings.getFloat("vpl_gather.bound");
   // s: a pixel's size on the image plane at unit distance, from the projection's focal term (2 / (P11 · H)).
   const float pixelSize = 2.0f / (c.camera.projection[1][1] * float(mSize.y));
   c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
@@ -222,23 +257,34 @@ void SsbcPass::execute(const FrameContext& c) {
     }
     mRadiance.setLevelRange(0, mLevels - 1);
 
-    iterationFramebuffer(c, k).bind();
-    gl::setViewport(0, 0, mSize.x, mSize.y);
-    mIntegrate.use();
-    mIntegrate.set("uIntegrator",
-                   c.settings.getEnum("ssbc.integrator") == "brute" ? ML_SSBC_BRUTE : ML_SSBC_HIERARCHICAL);
-    mIntegrate.set("uBound", bound);
-    mIntegrate.set("uPixelSize", pixelSize);
-    mIntegrate.set("uNearPlane", c.camera.nearPlane);
-    mIntegrate.set("uMaxRadius", c.settings.getInt("ssbc.max_radius"));
-    mIntegrate.set("uLevels", mLevels);
-    mIntegrate.set("uRefineRatio", c.settings.getFloat("ssbc.refine_ratio"));
-    mIntegrate.set("uSize", mSize);
     mArea.bind(ML_UNIT_SSBC_AREA);
     mNormal.bind(ML_UNIT_SSBC_NORMAL);
     mShape.bind(ML_UNIT_SSBC_SHAPE);
     mRadiance.bind(ML_UNIT_SSBC_RADIANCE);
-    gl::drawFullscreenTriangle();
+    if (mScale == 1) {
+      iterationFramebuffer(c, k).bind();
+      gl::setViewport(0, 0, mSize.x, mSize.y);
+      mIntegrate.use();
+      setIntegrateUniforms(c, mIntegrate, pixelSize, 1);
+      gl::drawFullscreenTriangle();
+    } else {
+      // At one receiver per block, then to the pixels.
+      mLowTarget.bind();
+      gl::setViewport(0, 0, mLowColour.width(), mLowColour.height());
+      mIntegrate.use();
+      setIntegrateUniforms(c, mIntegrate, pixelSize, mScale);
+      gl::drawFullscreenTriangle();
+      iterationFramebuffer(c, k).bind();
+      gl::setViewport(0, 0, mSize.x, mSize.y);
+      mUpsample.use();
+      setIntegrateUniforms(c, mUpsample, pixelSize, mScale);
+      mUpsample.set("uCosNormalTolerance", float(std::cos(glm::radians(
+                                               double(c.settings.getFloat("ssbc.smooth_normal_tolerance_deg"))))));
+      mUpsample.set("uDepthTolerance", c.settings.getFloat("ssbc.smooth_depth_tolerance"));
+      mLowColour.bind(ML_UNIT_SOURCE_2);
+      mLowStats.bind(ML_UNIT_SSBC_INPUT);
+      gl::drawFullscreenTriangle();
+    }
   }
   for (int k = iterations; k < kMaxIterations; ++k) {
     const gl::Framebuffer& fb = iterationFramebuffer(c, k);

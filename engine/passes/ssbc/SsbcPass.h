@@ -35,7 +35,12 @@ class SsbcPass final : public Pass {
   };
   const gl::Texture& colour(const FrameContext& c, int iteration) const;
   const gl::Framebuffer& iterationFramebuffer(const FrameContext& c, int iteration);
-  gl::Program mGeometry0, mGeometryReduce, mRadiance0, mRadianceReduce, mIntegrate, mSum;
+  void setIntegrateUniforms(const FrameContext& c, gl::Program& program, float pixelSize, int scale);
+  gl::Program mGeometry0, mGeometryReduce, mRadiance0, mRadianceReduce, mIntegrate, mUpsample, mSum;
+  // ssbc.scale > 1: one iteration's integral on the low-resolution grid (colour, statistics).
+  gl::Texture mLowColour, mLowStats;
+  gl::Framebuffer mLowTarget;
+  int mScale = 1;
   gl::Texture mArea, mNormal, mShape, mRadiance;  // pyramids
   std::vector<gl::Framebuffer> mGeometryLevels, mRadianceLevels;
   std::array<Target, kMaxIterations> mIterations;

@@ -7,136 +7,26 @@
 //                 (centroid, mean normal, Σ dA, Σ dA·L); a node wholly outside is skipped; others refine.
 // The window is the conservative projection of the bounding sphere (radius r_b at view depth z − r_b), capped at
 // uMaxRadius pixels: beyond the cap nothing is integrated and the heat map marks the pixel.
-#include "common/math.glsl"
-#include "passes/ssbc/ssbc.glsl"
-#include "shared/Bindings.h"
-
-layout(binding = ML_UNIT_GBUFFER_POSITION) uniform sampler2D uPosition;
-layout(binding = ML_UNIT_GBUFFER_NORMAL) uniform sampler2D uNormal;
-layout(binding = ML_UNIT_GBUFFER_ALBEDO) uniform sampler2D uAlbedo;
-layout(binding = ML_UNIT_SOURCE) uniform sampler2D uViewDepth;
-layout(binding = ML_UNIT_SSBC_AREA) uniform sampler2D uArea;
-layout(binding = ML_UNIT_SSBC_NORMAL) uniform sampler2D uPatchNormal;
-layout(binding = ML_UNIT_SSBC_SHAPE) uniform sampler2D uShape;
-layout(binding = ML_UNIT_SSBC_RADIANCE) uniform sampler2D uRadiance;
-
-uniform int uIntegrator;      // ML_SSBC_BRUTE or ML_SSBC_HIERARCHICAL
-uniform float uBound;         // b (1/m²), > 0
-uniform float uPixelSize;     // s: image-plane size of a pixel at unit distance
-uniform float uNearPlane;     // m
-uniform int uMaxRadius;       // pixels
-uniform int uLevels;          // levels of the pyramids
-uniform float uRefineRatio;   // a node is accepted when radius < this × (distance − radius)
-uniform ivec2 uSize;
+// With ssbc.scale s > 1 it runs on the low-resolution grid: texel t integrates at the receiver pixel
+// ssbcReceiver(t, s) (the block's top-left pixel, or its first geometry pixel) and writes the integral before the
+// albedo (times 1/π); upsample.frag interpolates it to the pixels on the same surface and applies their albedo.
+#include "passes/ssbc/integrate.glsl"
+#include "passes/ssbc/receiver.glsl"
 
 layout(location = 0) out vec4 oRadiance;  // rgb: L_k (W m⁻² sr⁻¹)
 layout(location = 1) out vec4 oStats;     // x: patches evaluated, y: 1 if the window was capped
 
-
-int startLevel(int radius) {
-  // The coarsest level whose nodes still split the window (2R + 1 pixels) into at most 4 per axis.
-  int level = 0;
-  while (level < uLevels - 1 && (2 * radius + 1) > 4 * (1 << level)) ++level;
-  return level;
-}
+uniform int uScale;  // ssbc.scale
 
 void main() {
-  ivec2 pixel = ivec2(gl_FragCoord.xy);
+  ivec2 t = ivec2(gl_FragCoord.xy);
   oRadiance = vec4(0.0, 0.0, 0.0, 1.0);
   oStats = vec4(0.0);
-  vec4 position = texelFetch(uPosition, pixel, 0);
-  if (position.w == 0.0) return;  // background neither gives nor receives
-  vec3 gX = position.xyz;
-  vec3 gN = texelFetch(uNormal, pixel, 0).xyz;
-  float gBoundingRadius = inversesqrt(uBound);
-  float depth = texelFetch(uViewDepth, pixel, 0).r;
-  float nearest = depth - gBoundingRadius;
-  float radiusPixels = nearest > uNearPlane ? gBoundingRadius / (nearest * uPixelSize) : 1e30;
-  int radius = int(min(ceil(radiusPixels), float(uMaxRadius)));
-  oStats.y = radiusPixels > float(uMaxRadius) ? 1.0 : 0.0;
-
-  vec3 sum = vec3(0.0);
-  float samples = 0.0;
-  if (uIntegrator == ML_SSBC_BRUTE) {
-    ivec2 lo = max(pixel - radius, ivec2(0)), hi = min(pixel + radius, uSize - 1);
-    for (int y = lo.y; y <= hi.y; ++y) {
-      for (int x = lo.x; x <= hi.x; ++x) {
-        ivec2 q = ivec2(x, y);
-        vec4 a = texelFetch(uArea, q, 0);
-        if (a.w == 0.0 || q == pixel) continue;
-        vec3 p = a.xyz / a.w;
-        if (dot(p - gX, p - gX) >= gBoundingRadius * gBoundingRadius) continue;
-        sum += residualGeometry(gX, gN, p, texelFetch(uNormal, q, 0).xyz, uBound) * texelFetch(uRadiance, q, 0).rgb;
-        samples += 1.0;
-      }
-    }
-  } else {
-    // Depth-first over each start node's quadtree without a stack (llvmpipe keeps local arrays in memory): after
-    // a node is taken or skipped, move to its next sibling, climbing while it was the last of four.
-    int level = startLevel(radius);
-    ivec2 lo = max(pixel - radius, ivec2(0)) >> level, hi = min(pixel + radius, uSize - 1) >> level;
-    for (int sy = lo.y; sy <= hi.y; ++sy) {
-      for (int sx = lo.x; sx <= hi.x; ++sx) {
-        ivec2 node = ivec2(sx, sy);
-        int l = level;
-        while (true) {
-          bool refine = false;
-          vec4 a = texelFetch(uArea, node, l);
-          if (a.w > 0.0 && !(l == 0 && node == pixel)) {
-            vec3 c = a.xyz / a.w;
-            vec4 nr = texelFetch(uPatchNormal, node, l);
-            float r = nr.w;
-            float dist = length(c - gX);
-            if (dist - r < gBoundingRadius) {  // else wholly outside the bounding sphere
-              bool take = l == 0 ? dist * dist < gBoundingRadius * gBoundingRadius : false;
-              if (l > 0) {
-                vec4 shape = texelFetch(uShape, node, l);
-                bool isSmooth = shape.z != 0.0;
-                vec3 mean = normalize(nr.xyz);
-                // The receiver's own flat surface (ML_SSBC_COPLANAR): most of every window, and it sends nothing.
-                bool coplanar = isSmooth && shape.w + acos(clamp(dot(mean, gN), -1.0, 1.0)) <= ML_SSBC_COPLANAR &&
-                                abs(dot(c - gX, gN)) <= sin(ML_SSBC_COPLANAR) * (dist + r);
-                bool inside = dist + r < gBoundingRadius;
-                take = !coplanar && isSmooth && inside && r < uRefineRatio * (dist - r);
-                // A node that is not one smooth surface (a crease, an edge) but small from x at half the ratio is
-                // taken as its four children, each with its own mean normal, instead of refining to pixels.
-                bool asChildren = !coplanar && !isSmooth && inside && r < 0.5 * uRefineRatio * (dist - r);
-                if (asChildren) {
-                  for (int i = 0; i < 4; ++i) {
-                    ivec2 child = node * 2 + ivec2(i & 1, i >> 1);
-                    vec4 ca = texelFetch(uArea, child, l - 1);
-                    if (ca.w == 0.0) continue;
-                    vec4 cn = texelFetch(uPatchNormal, child, l - 1);
-                    sum += residualGeometry(gX, gN, ca.xyz / ca.w, normalize(cn.xyz), uBound) *
-                           texelFetch(uRadiance, child, l - 1).rgb;
-                    samples += 1.0;
-                  }
-                }
-                refine = !coplanar && !take && !asChildren;
-              }
-              if (take) {
-                sum += residualGeometry(gX, gN, c, normalize(nr.xyz), uBound) * texelFetch(uRadiance, node, l).rgb;
-                samples += 1.0;
-              }
-            }
-          }
-          if (refine) {
-            node *= 2;
-            --l;
-            continue;
-          }
-          // Next sibling, climbing out of finished quads; done when back at the start level.
-          while (l < level && (node.x & 1) == 1 && (node.y & 1) == 1) {
-            node >>= 1;
-            ++l;
-          }
-          if (l == level) break;
-          node = (node.x & 1) == 0 ? node + ivec2(1, 0) : ivec2(node.x - 1, node.y + 1);
-        }
-      }
-    }
-  }
-  vec3 albedo = texelFetch(uAlbedo, pixel, 0).rgb;
+  ivec2 pixel = uScale == 1 ? t : ssbcReceiver(t, uScale);
+  if (pixel.x < 0 || texelFetch(uPosition, pixel, 0).w == 0.0) return;  // background neither gives nor receives
+  float samples, capped;
+  vec3 sum = ssbcIntegrate(pixel, samples, capped);
+  vec3 albedo = uScale == 1 ? texelFetch(uAlbedo, pixel, 0).rgb : vec3(1.0);
   oRadiance = vec4(albedo * ML_INV_PI * sum, 1.0);
-  oStats.x = samples;
+  oStats = vec4(samples, capped, 0.0, 0.0);
 }

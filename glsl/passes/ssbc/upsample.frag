@@ -1,0 +1,62 @@
+#version 450 core
+// ssbc.scale s > 1: one iteration from the low-resolution grid to the pixels. A pixel interpolates the integral
+// (before ρ/π) of the 2×2 nearest low-resolution receivers that lie on its own surface (normal within
+// ssbc.smooth_normal_tolerance_deg of the pixel's, position within ssbc.smooth_depth_tolerance × its view depth of
+// the pixel's tangent plane), with tent weights from their actual offsets (bilinear on the regular grid), then
+// multiplies by its own ρ/π. A pixel with no such receiver (a thin or small surface the grid misses) integrates
+// at itself, as scale 1 does. The heat map takes the nearest receiver's statistics (or the pixel's own).
+#include "passes/ssbc/integrate.glsl"
+#include "passes/ssbc/receiver.glsl"
+
+layout(binding = ML_UNIT_SOURCE_2) uniform sampler2D uLowRadiance;  // integrate.frag at low resolution
+layout(binding = ML_UNIT_SSBC_INPUT) uniform sampler2D uLowStats;
+uniform int uScale;
+uniform float uCosNormalTolerance;
+uniform float uDepthTolerance;
+
+layout(location = 0) out vec4 oRadiance;
+layout(location = 1) out vec4 oStats;
+
+void main() {
+  ivec2 pixel = ivec2(gl_FragCoord.xy);
+  oRadiance = vec4(0.0, 0.0, 0.0, 1.0);
+  oStats = vec4(0.0);
+  vec4 position = texelFetch(uPosition, pixel, 0);
+  if (position.w == 0.0) return;
+  vec3 x = position.xyz, n = texelFetch(uNormal, pixel, 0).xyz;
+  float tolerance = uDepthTolerance * texelFetch(uViewDepth, pixel, 0).r;
+  ivec2 low = textureSize(uLowRadiance, 0);
+  ivec2 q0 = pixel / uScale;
+  // The 2×2 receivers around the pixel: its own block's (at or before it) and the next ones (after it).
+  vec3 sum = vec3(0.0);
+  float weight = 0.0, bestDistance = 1e30;
+  vec4 stats = vec4(0.0);
+  for (int c = 0; c < 4; ++c) {
+    ivec2 q = q0 + ivec2(c & 1, c >> 1);
+    if (any(greaterThanEqual(q, low))) continue;
+    ivec2 r = ssbcReceiver(q, uScale);
+    if (r.x < 0) continue;
+    vec2 offset = vec2(r - pixel) / float(uScale);
+    float w = max(1.0 - abs(offset.x), 0.0) * max(1.0 - abs(offset.y), 0.0);
+    if (w <= 0.0) continue;
+    vec3 xr = texelFetch(uPosition, r, 0).xyz, nr = texelFetch(uNormal, r, 0).xyz;
+    if (dot(n, nr) < uCosNormalTolerance || abs(dot(n, xr - x)) > tolerance) continue;
+    sum += w * texelFetch(uLowRadiance, q, 0).rgb;
+    weight += w;
+    float d = dot(offset, offset);
+    if (d < bestDistance) {
+      bestDistance = d;
+      stats = texelFetch(uLowStats, q, 0);
+    }
+  }
+  vec3 albedo = texelFetch(uAlbedo, pixel, 0).rgb;
+  if (weight > 0.0) {
+    oRadiance = vec4(albedo * (sum / weight), 1.0);
+    oStats = stats;
+    return;
+  }
+  float samples, capped;
+  vec3 own = ssbcIntegrate(pixel, samples, capped);
+  oRadiance = vec4(albedo * ML_INV_PI * own, 1.0);
+  oStats = vec4(samples, capped, 0.0, 0.0);
+}
