@@ -74,6 +74,9 @@ void SsbcPass::registerSettings(PropertyRegistry& r) {
            "s: integrate at one receiver per s×s pixel block and interpolate to the pixels on the same surface "
            "(ssbc.smooth_* tolerances); pixels no receiver shares a surface with integrate at themselves; 1 = every "
            "pixel");
+  r.addFloat("ssbc.scale_refine", 0.25, 0.0, 10.0, "",
+             "ssbc.scale > 1: a pixel integrates at itself where its receivers' values differ by more than this "
+             "fraction of the largest (0: wherever they differ at all)");
 }
 
 bool SsbcPass::needed(const Settings& s) {
@@ -281,6 +284,7 @@ void SsbcPass::execute(const FrameContext& c) {
       mUpsample.set("uCosNormalTolerance", float(std::cos(glm::radians(
                                                double(c.settings.getFloat("ssbc.smooth_normal_tolerance_deg"))))));
       mUpsample.set("uDepthTolerance", c.settings.getFloat("ssbc.smooth_depth_tolerance"));
+      mUpsample.set("uRefine", c.settings.getFloat("ssbc.scale_refine"));
       mLowColour.bind(ML_UNIT_SOURCE_2);
       mLowStats.bind(ML_UNIT_SSBC_INPUT);
       gl::drawFullscreenTriangle();

@@ -3,8 +3,9 @@
 // (before ρ/π) of the 2×2 nearest low-resolution receivers that lie on its own surface (normal within
 // ssbc.smooth_normal_tolerance_deg of the pixel's, position within ssbc.smooth_depth_tolerance × its view depth of
 // the pixel's tangent plane), with tent weights from their actual offsets (bilinear on the regular grid), then
-// multiplies by its own ρ/π. A pixel with no such receiver (a thin or small surface the grid misses) integrates
-// at itself, as scale 1 does. The heat map takes the nearest receiver's statistics (or the pixel's own).
+// multiplies by its own ρ/π. A pixel integrates at itself, as scale 1 does, where a receiver that would weigh in
+// lies on another surface or is missing, or where the receivers' values differ by more than ssbc.scale_refine of
+// the largest (the compensation is concentrated in steep bands along creases). The heat map takes the nearest receiver's statistics (or the pixel's own).
 #include "passes/ssbc/integrate.glsl"
 #include "passes/ssbc/receiver.glsl"
 
@@ -13,6 +14,7 @@ layout(binding = ML_UNIT_SSBC_INPUT) uniform sampler2D uLowStats;
 uniform int uScale;
 uniform float uCosNormalTolerance;
 uniform float uDepthTolerance;
+uniform float uRefine;  // ssbc.scale_refine
 
 layout(location = 0) out vec4 oRadiance;
 layout(location = 1) out vec4 oStats;
@@ -31,17 +33,31 @@ void main() {
   vec3 sum = vec3(0.0);
   float weight = 0.0, bestDistance = 1e30;
   vec4 stats = vec4(0.0);
+  bool complete = true;  // every receiver with a weight lies on the pixel's surface
+  float lo = 1e30, hi = 0.0;
   for (int c = 0; c < 4; ++c) {
     ivec2 q = q0 + ivec2(c & 1, c >> 1);
-    if (any(greaterThanEqual(q, low))) continue;
+    if (any(greaterThanEqual(q, low))) continue;  // past the image's last block
+    // The tent of the block's regular receiver position: a block that weighs in there must have a usable receiver.
+    vec2 regular = vec2(q * uScale - pixel) / float(uScale);
+    bool weighs = max(1.0 - abs(regular.x), 0.0) * max(1.0 - abs(regular.y), 0.0) > 0.0;
     ivec2 r = ssbcReceiver(q, uScale);
-    if (r.x < 0) continue;
     vec2 offset = vec2(r - pixel) / float(uScale);
-    float w = max(1.0 - abs(offset.x), 0.0) * max(1.0 - abs(offset.y), 0.0);
-    if (w <= 0.0) continue;
+    float w = r.x < 0 ? 0.0 : max(1.0 - abs(offset.x), 0.0) * max(1.0 - abs(offset.y), 0.0);
+    if (w <= 0.0) {
+      complete = complete && !weighs;
+      continue;
+    }
     vec3 xr = texelFetch(uPosition, r, 0).xyz, nr = texelFetch(uNormal, r, 0).xyz;
-    if (dot(n, nr) < uCosNormalTolerance || abs(dot(n, xr - x)) > tolerance) continue;
-    sum += w * texelFetch(uLowRadiance, q, 0).rgb;
+    if (dot(n, nr) < uCosNormalTolerance || abs(dot(n, xr - x)) > tolerance) {
+      complete = false;
+      continue;
+    }
+    vec3 value = texelFetch(uLowRadiance, q, 0).rgb;
+    float luminance = dot(value, vec3(0.2126, 0.7152, 0.0722));
+    lo = min(lo, luminance);
+    hi = max(hi, luminance);
+    sum += w * value;
     weight += w;
     float d = dot(offset, offset);
     if (d < bestDistance) {
@@ -50,7 +66,9 @@ void main() {
     }
   }
   vec3 albedo = texelFetch(uAlbedo, pixel, 0).rgb;
-  if (weight > 0.0) {
+  // Interpolate only inside one surface and where the receivers agree to within uRefine of the largest (the
+  // compensation rises steeply toward creases: there every pixel integrates at itself).
+  if (weight > 0.0 && complete && hi - lo <= uRefine * hi) {
     oRadiance = vec4(albedo * (sum / weight), 1.0);
     oStats = stats;
     return;
@@ -58,5 +76,5 @@ void main() {
   float samples, capped;
   vec3 own = ssbcIntegrate(pixel, samples, capped);
   oRadiance = vec4(albedo * ML_INV_PI * own, 1.0);
-  oStats = vec4(samples, capped, 0.0, 0.0);
+  oStats = vec4(samples, capped, 1.0, 0.0);  // B: integrated at the pixel itself
 }
