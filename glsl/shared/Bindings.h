@@ -60,6 +60,8 @@
 #define ML_BINDING_GATHER_CULL 4         // SSBO: per tile, one bit per VPL slot that may light it
 #define ML_BINDING_GATHER_LIST 5         // SSBO: per level the count of texels to shade, then their coordinates
 #define ML_GATHER_LIST_LEVELS 8          // counts at the head of the list
+#define ML_BINDING_SSBC_LIST 5           // SSBO (ssbc.scale > 1; the gather's list binding, another pass): per
+                                         // iteration the count of pixels that integrate at themselves, then them
 #define ML_UNIT_SSBC_AREA 22      // Σ dA·position, Σ dA
 #define ML_UNIT_SSBC_NORMAL 23    // Σ dA·normal, bounding radius
 #define ML_UNIT_SSBC_SHAPE 24     // min/max view depth, smooth flag, covered pixels

@@ -101,6 +101,11 @@ SsbcPass::SsbcPass()
                  "", "ssbc integrate"),
       mUpsample({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ssbc/upsample.frag"}},
                 "", "ssbc upsample"),
+      mIntegrateList({{gl::Stage::Vertex, "common/fullscreen.vert"},
+                      {gl::Stage::Fragment, "passes/ssbc/integrate_list.frag"}},
+                     "", "ssbc integrate list"),
+      mScatter({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ssbc/scatter.frag"}}, "",
+               "ssbc scatter"),
       mSum({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ssbc/sum.frag"}}, "",
            "ssbc sum") {}
 
@@ -111,6 +116,8 @@ bool SsbcPass::reloadShaders() {
   ok = mRadianceReduce.reload() && ok;
   ok = mIntegrate.reload() && ok;
   ok = mUpsample.reload() && ok;
+  ok = mIntegrateList.reload() && ok;
+  ok = mScatter.reload() && ok;
   return mSum.reload() && ok;
 }
 
@@ -128,10 +135,33 @@ void SsbcPass::setup(const FrameContext& c) {
       mLowTarget.attach(mLowColour, 0);
       mLowTarget.attach(mLowStats, 1);
       mLowTarget.finish(2, "ssbc low resolution");
+      auto full = [&](gl::Format f, const char* label) {
+        return gl::Texture(f, size.x, size.y, 0, gl::Filter::Nearest, label);
+      };
+      mUpColour = full(gl::Format::RGBA32F, "ssbc.interpolated");
+      mUpStats = full(gl::Format::RGBA32F, "ssbc.interpolated_stats");
+      mPlace = full(gl::Format::RG32F, "ssbc.place");
+      mUpTarget = gl::Framebuffer("ssbc interpolated");
+      mUpTarget.attach(mUpColour, 0);
+      mUpTarget.attach(mUpStats, 1);
+      mUpTarget.attach(mPlace, 2);
+      mUpTarget.finish(3, "ssbc interpolated");
+      mCompactColour = full(gl::Format::RGBA32F, "ssbc.compact");
+      mCompactStats = full(gl::Format::RGBA32F, "ssbc.compact_stats");
+      mCompactTarget = gl::Framebuffer("ssbc compact");
+      mCompactTarget.attach(mCompactColour, 0);
+      mCompactTarget.attach(mCompactStats, 1);
+      mCompactTarget.finish(2, "ssbc compact");
+      mList = gl::Buffer((size_t(kMaxIterations) + size_t(size.x) * size_t(size.y)) * sizeof(uint32_t), nullptr,
+                         "ssbc.list");
     } else {
-      mLowColour = gl::Texture();
-      mLowStats = gl::Texture();
+      for (gl::Texture* t : {&mLowColour, &mLowStats, &mUpColour, &mUpStats, &mPlace, &mCompactColour,
+                             &mCompactStats})
+        *t = gl::Texture();
       mLowTarget = gl::Framebuffer();
+      mUpTarget = gl::Framebuffer();
+      mCompactTarget = gl::Framebuffer();
+      mList = gl::Buffer();
     }
   }
   if (size != mSize || levels != mLevels) {
@@ -182,7 +212,7 @@ void SsbcPass::setIntegrateUniforms(const FrameContext& c, gl::Program& p, float
   p.set("uLevels", mLevels);
   p.set("uRefineRatio", c.settings.getFloat("ssbc.refine_ratio"));
   p.set("uSize", mSize);
-  p.set("uScale", scale);
+  if (scale > 0) p.set("uScale", scale);
 }
 
 const gl::Texture& SsbcPass::colour(const FrameContext& c, int i) const {
@@ -205,6 +235,10 @@ void SsbcPass::execute(const FrameContext& c) {
   c.resources.get("gbuffer.albedo").bind(ML_UNIT_GBUFFER_ALBEDO);
   c.resources.get("gbuffer.depth").bind(ML_UNIT_SOURCE);
 
+  if (mScale > 1) {
+    const uint32_t zeros[kMaxIterations] = {};
+    mList.update(0, sizeof(zeros), zeros);
+  }
   // The G-buffer pyramid (once per frame).
   for (gl::Texture* t : {&mArea, &mNormal, &mShape}) t->setLevelRange(0, mLevels - 1);
   mGeometryLevels[0].bind();
@@ -264,6 +298,7 @@ void SsbcPass::execute(const FrameContext& c) {
     mNormal.bind(ML_UNIT_SSBC_NORMAL);
     mShape.bind(ML_UNIT_SSBC_SHAPE);
     mRadiance.bind(ML_UNIT_SSBC_RADIANCE);
+    c.resources.get("gbuffer.depth").bind(ML_UNIT_SOURCE);  // the scatter of the last iteration used the unit
     if (mScale == 1) {
       iterationFramebuffer(c, k).bind();
       gl::setViewport(0, 0, mSize.x, mSize.y);
@@ -277,16 +312,38 @@ void SsbcPass::execute(const FrameContext& c) {
       mIntegrate.use();
       setIntegrateUniforms(c, mIntegrate, pixelSize, mScale);
       gl::drawFullscreenTriangle();
-      iterationFramebuffer(c, k).bind();
+      mUpTarget.bind();
       gl::setViewport(0, 0, mSize.x, mSize.y);
       mUpsample.use();
-      setIntegrateUniforms(c, mUpsample, pixelSize, mScale);
+      mUpsample.set("uSize", mSize);
+      mUpsample.set("uScale", mScale);
       mUpsample.set("uCosNormalTolerance", float(std::cos(glm::radians(
                                                double(c.settings.getFloat("ssbc.smooth_normal_tolerance_deg"))))));
       mUpsample.set("uDepthTolerance", c.settings.getFloat("ssbc.smooth_depth_tolerance"));
       mUpsample.set("uRefine", c.settings.getFloat("ssbc.scale_refine"));
+      mUpsample.set("uListWidth", mSize.x);
+      mUpsample.set("uIteration", k);
       mLowColour.bind(ML_UNIT_SOURCE_2);
       mLowStats.bind(ML_UNIT_SSBC_INPUT);
+      mList.bindStorage(ML_BINDING_SSBC_LIST);
+      gl::drawFullscreenTriangle();
+      gl::memoryBarrier(gl::kBarrierStorage);
+      // The listed pixels, each at itself, in as many rows of the compact target as could be needed.
+      mCompactTarget.bind();
+      mIntegrateList.use();
+      setIntegrateUniforms(c, mIntegrateList, pixelSize, 0);
+      mIntegrateList.set("uListWidth", mSize.x);
+      mIntegrateList.set("uIteration", k);
+      mArea.bind(ML_UNIT_SSBC_AREA);
+      mNormal.bind(ML_UNIT_SSBC_NORMAL);
+      gl::drawFullscreenTriangle();
+      iterationFramebuffer(c, k).bind();
+      mScatter.use();
+      mUpColour.bind(ML_UNIT_SOURCE);
+      mUpStats.bind(ML_UNIT_SOURCE_2);
+      mPlace.bind(ML_UNIT_SSBC_INPUT);
+      mCompactColour.bind(ML_UNIT_SSBC_AREA);
+      mCompactStats.bind(ML_UNIT_SSBC_NORMAL);
       gl::drawFullscreenTriangle();
     }
   }

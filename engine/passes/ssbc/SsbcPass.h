@@ -35,11 +35,16 @@ class SsbcPass final : public Pass {
   };
   const gl::Texture& colour(const FrameContext& c, int iteration) const;
   const gl::Framebuffer& iterationFramebuffer(const FrameContext& c, int iteration);
+  // The uniforms of integrate.glsl, and uScale when scale > 0.
   void setIntegrateUniforms(const FrameContext& c, gl::Program& program, float pixelSize, int scale);
-  gl::Program mGeometry0, mGeometryReduce, mRadiance0, mRadianceReduce, mIntegrate, mUpsample, mSum;
-  // ssbc.scale > 1: one iteration's integral on the low-resolution grid (colour, statistics).
-  gl::Texture mLowColour, mLowStats;
-  gl::Framebuffer mLowTarget;
+  gl::Program mGeometry0, mGeometryReduce, mRadiance0, mRadianceReduce, mIntegrate, mUpsample, mIntegrateList,
+      mScatter, mSum;
+  // ssbc.scale > 1: one iteration's integral on the low-resolution grid (colour, statistics); the interpolated
+  // pixels (colour, statistics, place in the compact target of those that integrate at themselves); the compact
+  // target and the list of those pixels (per iteration a count, then packed coordinates).
+  gl::Texture mLowColour, mLowStats, mUpColour, mUpStats, mPlace, mCompactColour, mCompactStats;
+  gl::Framebuffer mLowTarget, mUpTarget, mCompactTarget;
+  gl::Buffer mList;
   int mScale = 1;
   gl::Texture mArea, mNormal, mShape, mRadiance;  // pyramids
   std::vector<gl::Framebuffer> mGeometryLevels, mRadianceLevels;

@@ -5,7 +5,8 @@
 // the pixel's tangent plane), with tent weights from their actual offsets (bilinear on the regular grid), then
 // multiplies by its own ρ/π. A pixel integrates at itself, as scale 1 does, where a receiver that would weigh in
 // lies on another surface or is missing, or where the receivers' values differ by more than ssbc.scale_refine of
-// the largest (the compensation is concentrated in steep bands along creases). The heat map takes the nearest receiver's statistics (or the pixel's own).
+// the largest (the compensation is concentrated in steep bands along creases). The heat map takes the nearest
+// receiver's statistics (or the pixel's own, B = 1).
 #include "passes/ssbc/integrate.glsl"
 #include "passes/ssbc/receiver.glsl"
 
@@ -16,13 +17,23 @@ uniform float uCosNormalTolerance;
 uniform float uDepthTolerance;
 uniform float uRefine;  // ssbc.scale_refine
 
+uniform int uListWidth;  // width of the compact target
+uniform int uIteration;
+
+layout(std430, binding = ML_BINDING_SSBC_LIST) buffer SsbcList {
+  uint uListCount[ML_SSBC_MAX_ITERATIONS];
+  uint uListEntries[];
+};
+
 layout(location = 0) out vec4 oRadiance;
 layout(location = 1) out vec4 oStats;
+layout(location = 2) out vec4 oPlace;  // rg: place in the compact target of a pixel that integrates at itself
 
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);
   oRadiance = vec4(0.0, 0.0, 0.0, 1.0);
   oStats = vec4(0.0);
+  oPlace = vec4(-1.0, 0.0, 0.0, 1.0);
   vec4 position = texelFetch(uPosition, pixel, 0);
   if (position.w == 0.0) return;
   vec3 x = position.xyz, n = texelFetch(uNormal, pixel, 0).xyz;
@@ -73,8 +84,9 @@ void main() {
     oStats = stats;
     return;
   }
-  float samples, capped;
-  vec3 own = ssbcIntegrate(pixel, samples, capped);
-  oRadiance = vec4(albedo * ML_INV_PI * own, 1.0);
-  oStats = vec4(samples, capped, 1.0, 0.0);  // B: integrated at the pixel itself
+  // Integrated at the pixel itself by integrate_list.frag over the compact list (every fragment busy; inline here
+  // it would hold up every pixel that shares its SIMD group), then put in place by scatter.frag.
+  uint i = atomicAdd(uListCount[uIteration], 1u);
+  uListEntries[i] = uint(pixel.x) | (uint(pixel.y) << 16);
+  oPlace = vec4(float(i % uint(uListWidth)), float(i / uint(uListWidth)), 0.0, 1.0);
 }
