@@ -49,7 +49,9 @@ ENABLED_BY = {
     "epipolar.": ["media.integrator=epipolar"],
     "media.vpl_transmittance_tile": ["media.vpl_transmittance=atlas"],
     "media.shadow_step": ["media.transmittance=raymarch"],
+    "ssbc.scale_refine": ["ssbc.iterations=1", "ssbc.scale=2"],
     "ssbc.": ["ssbc.iterations=1"],
+    "vpl_gather.hierarchical_": ["vpl_gather.hierarchical=true"],
     "vpl_sample.bounce_points": ["vpl_sample.bounce_visibility=ism"],
     "vpl_overlay.point_size": ["vpl_overlay.show=true"],
 }
