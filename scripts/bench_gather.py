@@ -55,6 +55,7 @@ import metrics  # noqa: E402
 from mltools import DEFAULT_EXE, ROOT  # noqa: E402
 from mltools.errors import BadInput, Failure, run_guarded  # noqa: E402
 from mltools.folders import replace_folder  # noqa: E402
+from mltools.inputs import parse_settings  # noqa: E402
 from mltools.runner import capture_layer as layer, check_exe, run_capture, script_command  # noqa: E402
 from mltools.sizes import parse_size  # noqa: E402
 from mltools.tables import fmt, section, write_csv  # noqa: E402
@@ -186,16 +187,7 @@ def run(args, argv):
     scene = Path(args.scene) if args.scene else CORNELL
     if not scene.is_file():
         raise BadInput(f"{scene}: scene not found (--scene)")
-    extra = {}
-    for kv in args.set or []:
-        if "=" not in kv:
-            raise BadInput(f"command line: --set {kv!r}: expected key=value")
-        k, v = kv.split("=", 1)
-        try:
-            import json
-            extra[k] = json.loads(v)
-        except ValueError:
-            extra[k] = v
+    extra = parse_settings(args.set)
     exe = check_exe(args.exe)
     return replace_folder(args.output, lambda tmp: build(args, argv, cfg, exe, scene, extra, tmp))
 

@@ -56,7 +56,6 @@ Exit status: 0 success, 1 runtime failure (the renderer or a library failed), 2 
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shutil
 import sys
@@ -72,6 +71,7 @@ import numpy as np  # noqa: E402
 from mltools import DEFAULT_EXE, ROOT  # noqa: E402
 from mltools.errors import BadInput, Failure, run_guarded  # noqa: E402
 from mltools.folders import replace_folder  # noqa: E402
+from mltools.inputs import parse_settings  # noqa: E402
 from mltools.passes import ordered_pass_names, pass_order_or_fallback  # noqa: E402
 from mltools.runner import capture_layer as layer, check_exe, run_capture  # noqa: E402
 from mltools.sizes import parse_size  # noqa: E402
@@ -313,15 +313,7 @@ def run(args, argv):
         if not 1 <= args.frames <= 100:
             raise BadInput(f"command line: --frames: {args.frames}: must be in [1, 100]")
         cfg["frames"] = args.frames
-    cfg["extra"] = {}
-    for kv in args.set or []:
-        if "=" not in kv:
-            raise BadInput(f"command line: --set {kv!r}: expected key=value")
-        k, v = kv.split("=", 1)
-        try:
-            cfg["extra"][k] = json.loads(v)
-        except ValueError:
-            cfg["extra"][k] = v
+    cfg["extra"] = parse_settings(args.set)
     exe = check_exe(args.exe)
     if not CORNELL.is_file():
         raise BadInput(f"{CORNELL}: scene not found")

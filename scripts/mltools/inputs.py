@@ -15,3 +15,18 @@ def load_json(path: Path, what: str):
         return json.loads(path.read_text())
     except (OSError, ValueError) as e:
         raise BadInput(f"{path}: not valid JSON: {e}")
+
+
+def parse_settings(pairs, option: str = "--set") -> dict:
+    """KEY=VALUE strings (a repeatable command-line option) as a settings dict: each value parsed as JSON (numbers,
+    true/false, lists), else kept as the string. BadInput names the option for an entry without '='."""
+    out = {}
+    for kv in pairs or []:
+        if "=" not in kv:
+            raise BadInput(f"command line: {option} {kv!r}: expected KEY=VALUE")
+        k, v = kv.split("=", 1)
+        try:
+            out[k] = json.loads(v)
+        except ValueError:
+            out[k] = v
+    return out

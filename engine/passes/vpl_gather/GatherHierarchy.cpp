@@ -183,7 +183,7 @@ void GatherHierarchy::needLevel(const FrameContext&, int l, int blurRadius) {
   gl::memoryBarrier(gl::kBarrierStorage);
 }
 
-void GatherHierarchy::splitLevel(const FrameContext& c, int l, bool blurred) {
+const gl::Texture* GatherHierarchy::bindLevelSources(bool blurred) const {
   const gl::Texture* source = blurred ? mBlurred : mRaw;
   mPosition.bind(ML_UNIT_GATHER_LEVEL_POSITION);
   mNormal.bind(ML_UNIT_GATHER_LEVEL_NORMAL);
@@ -191,6 +191,11 @@ void GatherHierarchy::splitLevel(const FrameContext& c, int l, bool blurred) {
   source[0].bind(ML_UNIT_GATHER_BOUNDED);
   source[1].bind(ML_UNIT_GATHER_RESIDUAL);
   source[2].bind(ML_UNIT_GATHER_EMITTER);
+  return source;
+}
+
+void GatherHierarchy::splitLevel(const FrameContext& c, int l, bool blurred) {
+  bindLevelSources(blurred);
   mSplit.use();
   mSplit.set("uImageSize", mSize);
   mSplit.set("uLevel", l);
@@ -248,13 +253,7 @@ void GatherHierarchy::blurLevel(int l, int interleave, float depthTolerance, flo
 }
 
 void GatherHierarchy::fillLevels(const FrameContext& c, bool blurred) {
-  const gl::Texture* source = blurred ? mBlurred : mRaw;
-  mPosition.bind(ML_UNIT_GATHER_LEVEL_POSITION);
-  mNormal.bind(ML_UNIT_GATHER_LEVEL_NORMAL);
-  mSmooth.bind(ML_UNIT_GATHER_SMOOTH);
-  source[0].bind(ML_UNIT_GATHER_BOUNDED);
-  source[1].bind(ML_UNIT_GATHER_RESIDUAL);
-  source[2].bind(ML_UNIT_GATHER_EMITTER);
+  const gl::Texture* source = bindLevelSources(blurred);
   mFill.use();
   mFill.set("uImageSize", mSize);
   mFill.set("uTop", mTop);
@@ -277,23 +276,17 @@ void GatherHierarchy::fillLevels(const FrameContext& c, bool blurred) {
 }
 
 void GatherHierarchy::bindUpsample(const FrameContext& c, bool blurred) {
-  const gl::Texture* source = blurred ? mBlurred : mRaw;
+  bindLevelSources(blurred);
   mFilled[0].bind(ML_UNIT_SOURCE);
   mFilled[1].bind(ML_UNIT_SOURCE_2);
   mFilled[2].bind(ML_UNIT_GATHER_TILE_MIN);
   c.resources.get("gbuffer.position").bind(ML_UNIT_GBUFFER_POSITION);
   c.resources.get("gbuffer.normal").bind(ML_UNIT_GBUFFER_NORMAL);
   c.resources.get("gbuffer.albedo").bind(ML_UNIT_GBUFFER_ALBEDO);
-  mPosition.bind(ML_UNIT_GATHER_LEVEL_POSITION);
-  mNormal.bind(ML_UNIT_GATHER_LEVEL_NORMAL);
   mUpsample.use();
   mUpsample.set("uTop", mTop);
   mUpsample.set("uCosNormalTolerance", cosTolerance(c));
   mUpsample.set("uDepthTolerance", c.settings.getFloat("vpl_gather.hierarchical_depth_tolerance"));
-  mSmooth.bind(ML_UNIT_GATHER_SMOOTH);
-  source[0].bind(ML_UNIT_GATHER_BOUNDED);
-  source[1].bind(ML_UNIT_GATHER_RESIDUAL);
-  source[2].bind(ML_UNIT_GATHER_EMITTER);
 }
 
 GatherCulling::GatherCulling()

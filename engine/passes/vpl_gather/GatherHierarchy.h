@@ -54,6 +54,9 @@ class GatherHierarchy {
   void bindUpsample(const FrameContext& c, bool blurred);
 
  private:
+  // Binds the level pyramids (mean position, normal, smooth flags) and the shaded sums (raw, or blurred with
+  // interleaving) at the hierarchy passes' units; returns the sums.
+  const gl::Texture* bindLevelSources(bool blurred) const;
   glm::ivec2 mSize{0}, mPadded{0};
   int mTop = -1;
   bool mHasBlur = false;
