@@ -86,6 +86,9 @@ TEST_F(GatherScalingGpu, CullingChangesNoPixel) {
 }
 
 TEST_F(GatherScalingGpu, CullingChangesNoPixelWithMediaVpls) {
+  const std::filesystem::path smokeVdb = std::filesystem::path(ML_ASSETS_DIR) / "vdb_smoke" / "smoke.vdb";
+  if (!std::filesystem::is_regular_file(smokeVdb))
+    GTEST_SKIP() << "no " << smokeVdb.string() << ": cornell_smoke needs ../shared/assets (the OpenVDB smoke plume)";
   const Scene smoke = loadSceneFile(shippedScene("cornell_smoke.json"));
   expectCullingChangesNothing(smoke, {48, 48}, {"vpl_sample.count=128", "vpl_sample.media_count=64"},
                               {"indirect", "residual"}, "cornell_smoke", 0.01);

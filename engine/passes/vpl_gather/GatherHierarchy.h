@@ -1,11 +1,14 @@
 #pragma once
-// vpl_gather's two accelerations (README, "Scaling the gather"), each a setting:
+// vpl_gather's two accelerations (README, "Benchmark: the gather"), each a setting:
 //  - GatherHierarchy: hierarchical shading [NW10] (adaptive multiresolution shading). A pyramid over the G-buffer
 //    (level L: one texel per 2^L × 2^L block; mean position, mean normal and a normal cone; discontinuities found
 //    per pixel) marks a block smooth when it is all geometry, holds no discontinuity and its normals are within a
-//    tolerance. Each pixel is shaded at the coarsest smooth level of its blocks (up to
-//    vpl_gather.hierarchical_levels) and interpolated bilinearly from that level's texels on its own surface;
-//    pixels at discontinuities are shaded at full resolution.
+//    tolerance. Coarse to fine, each level shades (over a compact work list: hier_need.frag appends, the gather
+//    runs over the list, hier_scatter.frag puts results back) the smooth texels whose parent is not final, with a
+//    one-texel ring for interpolation; a shaded texel whose light is not close to linear is split
+//    (hier_split.frag, vpl_gather.hierarchical_refine). Then the levels are filled top-down (hier_fill.frag) and
+//    each pixel takes its light from the filled level 1 on its own surface (hier_upsample.frag), or its own
+//    shading at a discontinuity or where every level split.
 //  - GatherCulling: exact per-tile culling (the clustering idea of [OBA12], made conservative). Per 16×16-pixel
 //    tile the bounds of its positions (a box) and normals (a cone); a compute pass clears, per tile, the bit of
 //    every VPL slot whose contribution is zero for every receiver within those bounds (GatherCullMath.h), and
