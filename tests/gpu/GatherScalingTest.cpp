@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "GpuTestUtil.h"
+#include "image/Metrics.h"
 
 namespace ml::gputest {
 namespace {
@@ -17,19 +18,11 @@ LayeredImage renderWith(const Scene& scene, glm::ivec2 size, std::vector<std::st
   return renderLayers(renderer, scene.camera, layers);
 }
 
-double relMse(const ImageLayer& t, const ImageLayer& r, const ImageLayer& depth) {
-  double sum = 0.0;
-  int n = 0;
-  for (int y = 0; y < t.height; ++y)
-    for (int x = 0; x < t.width; ++x) {
-      if (depth.at(x, y, 0) <= 0.0f) continue;
-      for (int c = 0; c < 3; ++c) {
-        const double d = double(t.at(x, y, c)) - r.at(x, y, c);
-        sum += d * d / (double(r.at(x, y, c)) * r.at(x, y, c) + 0.01);
-      }
-      ++n;
-    }
-  return n ? sum / (3.0 * n) : 0.0;
+// 1 where the depth layer sees a surface: the mask of image/Metrics.h's relMse.
+ImageLayer coverage(const ImageLayer& depth) {
+  ImageLayer mask = depth;
+  for (float& v : mask.data) v = v > 0.0f ? 1.0f : 0.0f;
+  return mask;
 }
 
 void expectFinite(const ImageLayer& l, const std::string& what) {
@@ -111,8 +104,9 @@ TEST_F(GatherScalingGpu, HierarchicalShadingStaysCloseToTheFullResolutionGather)
     const LayeredImage h = renderWith(scene, size, hier, {"indirect", "residual", "gather_level", "depth"});
     for (const std::string name : {"indirect", "residual", "gather_level"}) expectFinite(layer(h, name), name);
     const ImageLayer &depth = layer(full, "depth"), &level = layer(h, "gather_level");
-    const double err = relMse(layer(h, "indirect"), layer(reference, "indirect"), depth);
-    const double errFull = relMse(layer(full, "indirect"), layer(reference, "indirect"), depth);
+    const ImageLayer mask = coverage(depth);
+    const double err = relMse(layer(h, "indirect"), layer(reference, "indirect"), {&mask});
+    const double errFull = relMse(layer(full, "indirect"), layer(reference, "indirect"), {&mask});
     double sumH = 0.0, sumF = 0.0;
     int coarse = 0, covered = 0, background = 0;
     for (int y = 0; y < size.y; ++y)

@@ -120,6 +120,18 @@ double sumOf(const ImageLayer& l) {
   return s;
 }
 
+// ‖a − b‖ / ‖b‖ over RGB.
+double relativeL2(const ImageLayer& a, const ImageLayer& b) {
+  double num = 0.0, den = 0.0;
+  for (size_t i = 0; i < b.data.size(); ++i) {
+    if (i % 4 == 3) continue;
+    const double d = double(a.data[i]) - b.data[i];
+    num += d * d;
+    den += double(b.data[i]) * b.data[i];
+  }
+  return std::sqrt(num / den);
+}
+
 TEST_F(SsbcGpu, HierarchicalAgreesWithBruteForce) {
   const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
   const glm::ivec2 size(96, 96);
@@ -131,17 +143,10 @@ TEST_F(SsbcGpu, HierarchicalAgreesWithBruteForce) {
   const LayeredImage brute = render("brute"), hier = render("hierarchical");
   for (const char* name : {"compensation_1", "compensation_2", "compensation"}) {
     const double ratio = sumOf(layer(hier, name)) / sumOf(layer(brute, name));
-    double num = 0.0, den = 0.0;
-    for (size_t i = 0; i < layer(brute, name).data.size(); ++i) {
-      if (i % 4 == 3) continue;
-      const double d = double(layer(hier, name).data[i]) - layer(brute, name).data[i];
-      num += d * d;
-      den += double(layer(brute, name).data[i]) * layer(brute, name).data[i];
-    }
-    std::printf("ssbc hierarchical vs brute, %s: energy %.4f, relative L2 error %.4f\n", name, ratio,
-                std::sqrt(num / den));
+    const double error = relativeL2(layer(hier, name), layer(brute, name));
+    std::printf("ssbc hierarchical vs brute, %s: energy %.4f, relative L2 error %.4f\n", name, ratio, error);
     EXPECT_NEAR(ratio, 1.0, 0.02) << name;
-    EXPECT_LT(std::sqrt(num / den), 0.05) << name;
+    EXPECT_LT(error, 0.05) << name;
   }
   const double hierSamples = sumOf(layer(hier, "ssbc_samples")), bruteSamples = sumOf(layer(brute, "ssbc_samples"));
   std::printf("ssbc samples per pixel: brute %.1f, hierarchical %.1f\n", bruteSamples / (size.x * size.y),
@@ -167,18 +172,11 @@ TEST_F(SsbcGpu, LowResolutionReceiversAgreeWithEveryPixel) {
       for (float v : layer(low, name).data) ASSERT_TRUE(std::isfinite(v)) << name;
     for (const char* name : {"compensation_1", "compensation"}) {
       const double ratio = sumOf(layer(low, name)) / sumOf(layer(full, name));
-      double num = 0.0, den = 0.0;
-      for (size_t i = 0; i < layer(full, name).data.size(); ++i) {
-        if (i % 4 == 3) continue;
-        const double d = double(layer(low, name).data[i]) - layer(full, name).data[i];
-        num += d * d;
-        den += double(layer(full, name).data[i]) * layer(full, name).data[i];
-      }
-      std::printf("ssbc scale %d vs 1, %s: energy %.4f, relative L2 error %.4f\n", scale, name, ratio,
-                  std::sqrt(num / den));
+      const double error = relativeL2(layer(low, name), layer(full, name));
+      std::printf("ssbc scale %d vs 1, %s: energy %.4f, relative L2 error %.4f\n", scale, name, ratio, error);
       EXPECT_NEAR(ratio, 1.0, 0.02) << name << ", scale " << scale;
       // 2 is the scale meant for use (0.019 measured at 96×96); 3 interpolates over 3 pixels (0.08).
-      EXPECT_LT(std::sqrt(num / den), scale == 2 ? 0.03 : 0.12) << name << ", scale " << scale;
+      EXPECT_LT(error, scale == 2 ? 0.03 : 0.12) << name << ", scale " << scale;
     }
   }
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 
 #include "core/Error.h"
 #include "gl/State.h"
@@ -12,6 +13,15 @@
 namespace ml {
 
 namespace {
+
+// A framebuffer drawing level l of the given pyramids, one attachment each.
+gl::Framebuffer levelTarget(const std::string& label, std::initializer_list<const gl::Texture*> pyramids, int l) {
+  gl::Framebuffer fb(label + " level " + std::to_string(l));
+  int i = 0;
+  for (const gl::Texture* t : pyramids) fb.attachLevel(*t, i++, l);
+  fb.finish(i, label);
+  return fb;
+}
 
 int roundUpTo(int v, int multiple) { return (v + multiple - 1) / multiple * multiple; }
 
@@ -90,39 +100,15 @@ void GatherHierarchy::resize(glm::ivec2 size, int top, bool blur) {
   mBlurLevels.clear();
   mFillLevels.clear();
   for (int l = 0; l < levels; ++l) {
-    const std::string suffix = " level " + std::to_string(l);
-    gl::Framebuffer base("vpl_gather hierarchy" + suffix);
-    base.attachLevel(mPosition, 0, l);
-    base.attachLevel(mNormal, 1, l);
-    if (l == 0) base.attachLevel(mSmooth, 2, 0);
-    base.finish(l == 0 ? 3 : 2, "vpl_gather hierarchy");
-    mBaseLevels.push_back(std::move(base));
-    gl::Framebuffer smooth("vpl_gather smooth" + suffix);
-    smooth.attachLevel(mSmooth, 0, l);
-    smooth.finish(1, "vpl_gather smooth");
-    mSmoothLevels.push_back(std::move(smooth));
-    gl::Framebuffer need("vpl_gather need" + suffix);
-    need.attachLevel(mNeed, 0, l);
-    need.finish(1, "vpl_gather need");
-    mNeedLevels.push_back(std::move(need));
-    gl::Framebuffer final("vpl_gather final" + suffix);
-    final.attachLevel(mFinal, 0, l);
-    final.finish(1, "vpl_gather final");
-    mFinalLevels.push_back(std::move(final));
-    gl::Framebuffer raw("vpl_gather raw" + suffix);
-    for (int i = 0; i < 3; ++i) raw.attachLevel(mRaw[i], i, l);
-    raw.finish(3, "vpl_gather raw");
-    mRawLevels.push_back(std::move(raw));
-    gl::Framebuffer fill("vpl_gather filled" + suffix);
-    for (int i = 0; i < 3; ++i) fill.attachLevel(mFilled[i], i, l);
-    fill.finish(3, "vpl_gather filled");
-    mFillLevels.push_back(std::move(fill));
-    if (blur) {
-      gl::Framebuffer b("vpl_gather blurred" + suffix);
-      for (int i = 0; i < 3; ++i) b.attachLevel(mBlurred[i], i, l);
-      b.finish(3, "vpl_gather blurred");
-      mBlurLevels.push_back(std::move(b));
-    }
+    // Level 0 also writes the pixels' discontinuity flags (the smooth flags of level 0).
+    mBaseLevels.push_back(l == 0 ? levelTarget("vpl_gather hierarchy", {&mPosition, &mNormal, &mSmooth}, 0)
+                                 : levelTarget("vpl_gather hierarchy", {&mPosition, &mNormal}, l));
+    mSmoothLevels.push_back(levelTarget("vpl_gather smooth", {&mSmooth}, l));
+    mNeedLevels.push_back(levelTarget("vpl_gather need", {&mNeed}, l));
+    mFinalLevels.push_back(levelTarget("vpl_gather final", {&mFinal}, l));
+    mRawLevels.push_back(levelTarget("vpl_gather raw", {&mRaw[0], &mRaw[1], &mRaw[2]}, l));
+    mFillLevels.push_back(levelTarget("vpl_gather filled", {&mFilled[0], &mFilled[1], &mFilled[2]}, l));
+    if (blur) mBlurLevels.push_back(levelTarget("vpl_gather blurred", {&mBlurred[0], &mBlurred[1], &mBlurred[2]}, l));
   }
 }
 
