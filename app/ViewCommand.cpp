@@ -48,7 +48,7 @@ const char* kHotkeys = R"(viewer hotkeys:
   . / ,             bound b x2 / /2 (vpl_gather.bound; "," from inf goes to 64, "." past 1e6 to inf)
   P                 toggle the VPLs drawn as points (vpl_overlay.show; bounce 1 yellow, 2 cyan, 3 magenta, 4 white)
   K / J             bias compensation iterations +1 / -1 (ssbc.iterations, 0 - 4)
-  G                 VPL visibility: imperfect shadow maps <-> exact shadow maps (vpl_gather.visibility ism / exact)
+  G                 VPL visibility: exact -> imperfect -> micro-rendered shadow maps (vpl_gather.visibility)
   X                 ISM points per map x2, 16384 wraps to 1024 (ism.points_per_map)
   Z                 media single scattering: brute <-> epipolar (media.integrator)
   Y                 media transmittance toward the lights: avsm <-> raymarch (media.transmittance)
@@ -207,7 +207,8 @@ int viewCommand(int argc, char** argv) {
       std::string note;
       if (!hasPass(view.pass)) {
         if (view.pass == "ssbc") note = ssbcNote();
-        else if (view.pass == "ism") note = " (visibility is not ism: G switches to it)";
+        else if (view.pass == "ism" || view.pass == "micro")
+          note = " (visibility is not " + view.pass + ": G cycles exact, ism, micro)";
         else if (!hasPass("vpl_sample") && view.pass != "light_shadow" && view.pass != "direct") note = indirectNote();
         else note = " (pass \"" + view.pass + "\" is not in this frame: showing combined)";
       }
@@ -254,7 +255,8 @@ int viewCommand(int argc, char** argv) {
       setSetting("vpl_gather.bound", next);
       logInfo("vpl_gather.bound = ", boundText(settings.getFloat("vpl_gather.bound")), indirectNote());
     } else if (key == GLFW_KEY_G) {
-      const std::string next = settings.getEnum("vpl_gather.visibility") == "ism" ? "exact" : "ism";
+      const std::string mode = settings.getEnum("vpl_gather.visibility");
+      const std::string next = mode == "exact" ? "ism" : mode == "ism" ? "micro" : "exact";
       setSetting("vpl_gather.visibility", next);
       logInfo("vpl_gather.visibility = ", next, indirectNote());
     } else if (key == GLFW_KEY_X) {

@@ -7,6 +7,7 @@
 #include "passes/emitters/EmittersPass.h"
 #include "passes/gbuffer/GBufferPass.h"
 #include "passes/ism/IsmPass.h"
+#include "passes/micro/MicroPass.h"
 #include "passes/light_shadow/LightShadowPass.h"
 #include "passes/media_compensation/MediaCompensationPass.h"
 #include "passes/media_grid/MediaGridPass.h"
@@ -40,6 +41,7 @@ PassRegistry& registry() {
     p.add(VplTransmittancePass::describe());
     p.add(ShadowExactPass::describe());
     p.add(IsmPass::describe());
+    p.add(MicroPass::describe());
     p.add(VplGatherPass::describe());
     p.add(SsbcPass::describe());
     p.add(MediaSinglePass::describe());

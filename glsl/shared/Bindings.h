@@ -14,6 +14,9 @@
 #define ML_BINDING_BOUNCE_POINTS 3  // vpl_sample's surface points (bounce_visibility = ism)
 #define ML_BINDING_ISM_POINTS 6     // ism's point set
 #define ML_BINDING_ISM_DEPTH_BITS 7 // ism's compute splat: one uint (float bits, atomicMin) per atlas texel
+                                    // (micro's too: both passes never run in one frame)
+#define ML_BINDING_MICRO_NODES 8    // micro's point hierarchy (shared/Micro.h)
+#define ML_BINDING_MICRO_FRONTIER 9 // micro's subtree roots (uint node indices)
 
 // ---- Texture units ----
 #define ML_UNIT_GBUFFER_POSITION 0

@@ -211,7 +211,9 @@ Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std
   std::vector<std::string> exactSet = common, ismSet = common;
   exactSet.push_back("vpl_gather.visibility=exact");
   ismSet.push_back("vpl_gather.visibility=ism");
-  ismSet.insert(ismSet.end(), ismSettings.begin(), ismSettings.end());
+  ismSet.insert(ismSet.end(), ismSettings.begin(), ismSettings.end());  // may switch to micro
+  const bool micro = std::find(ismSettings.begin(), ismSettings.end(), "vpl_gather.visibility=micro") != ismSettings.end();
+  const std::string pass = micro ? "micro" : "ism";
   Renderer exact(scene, makeSettings(scene, size, exactSet));
   const LayeredImage exactImage = renderLayers(exact, scene.camera, {"indirect"});
   Renderer imperfect(scene, makeSettings(scene, size, ismSet));
@@ -220,11 +222,11 @@ Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std
   const Settings& es = exact.settings();
   const Settings& is = imperfect.settings();
   const gl::Texture& exactTex = exact.resources().get("shadow_exact.atlas");
-  const gl::Texture& ismTex = imperfect.resources().get("ism.atlas");
+  const gl::Texture& ismTex = imperfect.resources().get(pass + ".atlas");
   const Atlas exactAtlas{exactTex.readFloats(), exactTex.width(), 1};
   const Atlas ismAtlas{ismTex.readFloats(), ismTex.width(), gl::channelCount(ismTex.format())};
   const int res = es.getInt("shadow_exact.resolution");
-  const auto layout = ism::atlasLayout(count, is.getInt("ism.tile_size"), 1 << 14);
+  const auto layout = ism::atlasLayout(count, is.getInt(pass + ".tile_size"), 1 << 14);
   const double far = 2.0 * double(scene.bounds().radius());
   const std::vector<gpu::VplGpu> vpls = readVplList(exact, count), vplsIsm = readVplList(imperfect, count);
   int nc = 0;
@@ -242,8 +244,8 @@ Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std
       if (manylight::geometryTerm(x, nx, y, n) <= 0.0) continue;  // the gather makes no lookup
       const double ve = exactLookup(exactAtlas, exactTex.width() / res, res, far, es.getFloat("shadow_exact.bias"),
                                     es.getFloat("shadow_exact.normal_offset"), v, y, n, x, nx);
-      const double vi = ismLookup(ismAtlas, *layout, far, is.getFloat("ism.depth_bias"), is.getFloat("ism.normal_offset"),
-                                  v, y, n, x, nx);
+      const double vi = ismLookup(ismAtlas, *layout, far, is.getFloat(pass + ".depth_bias"),
+                                  is.getFloat(pass + ".normal_offset"), v, y, n, x, nx);
       ++a.lookups;
       a.same += (ve >= 0.5) == (vi >= 0.5);
       a.falseShadow += ve >= 0.5 && vi < 0.5;

@@ -17,12 +17,14 @@ inline std::vector<InputDesc> vplVisibilityInputs() {
   exact.when = [](const Settings& s) { return s.getEnum("vpl_gather.visibility") == "exact"; };
   InputDesc ism{"ism.atlas"};
   ism.when = [](const Settings& s) { return s.getEnum("vpl_gather.visibility") == "ism"; };
-  return {exact, ism};
+  InputDesc micro{"micro.atlas"};
+  micro.when = [](const Settings& s) { return s.getEnum("vpl_gather.visibility") == "micro"; };
+  return {exact, ism, micro};
 }
 
 inline void bindVplVisibility(const FrameContext& c, gl::Program& program) {
   const std::string mode = c.settings.getEnum("vpl_gather.visibility");
-  const bool exact = mode == "exact", ism = mode == "ism";
+  const bool exact = mode == "exact", ism = mode == "ism" || mode == "micro";
   if (exact) {
     const gl::Texture& atlas = c.resources.get("shadow_exact.atlas");
     atlas.bind(ML_UNIT_VPL_SHADOW);
@@ -34,15 +36,17 @@ inline void bindVplVisibility(const FrameContext& c, gl::Program& program) {
     program.set("uNormalOffset", c.settings.getFloat("shadow_exact.normal_offset"));
   }
   if (ism) {
-    // Paraboloid maps from the ism pass (glsl/common/ism.glsl); bias and offset in texel footprints.
-    const gl::Texture& atlas = c.resources.get("ism.atlas");
+    // Paraboloid maps from the ism or the micro pass (one layout, glsl/common/ism.glsl); bias and offset in texel
+    // footprints.
+    const std::string pass = mode == "micro" ? "micro" : "ism";
+    const gl::Texture& atlas = c.resources.get(pass + ".atlas");
     atlas.bind(ML_UNIT_ISM_ATLAS);
-    const int tile = c.settings.getInt("ism.tile_size");
+    const int tile = c.settings.getInt(pass + ".tile_size");
     program.set("uIsmTile", tile);
     program.set("uIsmColumns", atlas.width() / tile);
     program.set("uIsmFar", c.gpuScene.diameter());
-    program.set("uIsmDepthBias", c.settings.getFloat("ism.depth_bias"));
-    program.set("uIsmNormalOffset", c.settings.getFloat("ism.normal_offset"));
+    program.set("uIsmDepthBias", c.settings.getFloat(pass + ".depth_bias"));
+    program.set("uIsmNormalOffset", c.settings.getFloat(pass + ".normal_offset"));
   }
   program.set("uVisibility", exact ? 1 : ism ? 2 : 0);
 }

@@ -60,20 +60,12 @@ void IsmPass::registerSettings(PropertyRegistry& r) {
 IsmPass::IsmPass()
     : mSplatRaster({{gl::Stage::Vertex, "passes/ism/splat.vert"}, {gl::Stage::Fragment, "passes/ism/splat.frag"}}, "",
                    "ism splat (raster)"),
-      mSplatCompute({{gl::Stage::Compute, "passes/ism/splat.comp"}}, "", "ism splat (compute)"),
-      mResolve({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ism/resolve.frag"}}, "",
-               "ism resolve"),
-      mPull({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ism/pull.frag"}}, "",
-            "ism pull"),
-      mPush({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ism/push.frag"}}, "",
-            "ism push") {}
+      mSplatCompute({{gl::Stage::Compute, "passes/ism/splat.comp"}}, "", "ism splat (compute)") {}
 
 bool IsmPass::reloadShaders() {
   bool ok = mSplatRaster.reload();
   ok = mSplatCompute.reload() && ok;
-  ok = mResolve.reload() && ok;
-  ok = mPull.reload() && ok;
-  return mPush.reload() && ok;
+  return mAtlas.reloadShaders() && ok;
 }
 
 void IsmPass::updatePositions(const TriangleSoup& moved) {
@@ -106,68 +98,32 @@ void IsmPass::setup(const FrameContext& c) {
     mSeed = seed;
   }
 
-  if (vpls != mVpls || tile != mLayout.tile || compute != mCompute || !mRaw.id()) {
+  if (vpls != mVpls || tile != mAtlas.layout().tile || compute != mCompute || !mAtlas.allocated()) {
     const auto layout = ism::atlasLayout(vpls, tile, gl::maxTextureSize());
     if (!layout)
       throw InputError("", "ism.tile_size",
                        std::to_string(vpls) + " VPL maps of " + std::to_string(tile) + "² texels do not fit in a " +
                            std::to_string(gl::maxTextureSize()) + "² atlas; lower ism.tile_size or vpl_sample.count");
-    mLayout = *layout;
+    mAtlas.allocate(*layout, compute, "ism");
     mVpls = vpls;
     mCompute = compute;
-    const int w = mLayout.width(), h = mLayout.height();
-    mRawFramebuffer = gl::Framebuffer("ism raw");
-    if (compute) {
-      mRaw = gl::Texture(gl::Format::R32F, w, h, 0, gl::Filter::Nearest, "ism.atlas_raw");
-      mRawFramebuffer.attach(mRaw, 0);
-      mRawFramebuffer.finish(1, "ism raw");
-      const std::vector<float> empty(size_t(w) * h, float(ML_ISM_EMPTY_DEPTH));
-      mDepthBits = gl::Buffer(empty.size() * sizeof(float), empty.data(), "ism depth bits");
-    } else {
-      mRaw = gl::Texture(gl::Format::Depth32F, w, h, 0, gl::Filter::Nearest, "ism.atlas_raw");
-      mRawFramebuffer.attachDepth(mRaw);
-      mRawFramebuffer.finish(0, "ism raw");
-      mDepthBits = gl::Buffer();
-    }
-    mPulled.clear();
-    mFilled.clear();
-    mPulledFramebuffers.clear();
-    mFilledFramebuffers.clear();
-    const int levels = ism::pyramidLevels(tile);
-    for (int l = 0; l < levels; ++l) {
-      const std::string n = std::to_string(l);
-      if (l > 0) {
-        mPulled.emplace_back(gl::Format::RG32F, w >> l, h >> l, 0, gl::Filter::Nearest, "ism pulled " + n);
-        gl::Framebuffer fb("ism pulled " + n);
-        fb.attach(mPulled.back(), 0);
-        fb.finish(1, "ism pull");
-        mPulledFramebuffers.push_back(std::move(fb));
-      }
-      if (l < levels - 1) {
-        mFilled.emplace_back(gl::Format::RG32F, w >> l, h >> l, 0, gl::Filter::Nearest, "ism filled " + n);
-        gl::Framebuffer fb("ism filled " + n);
-        fb.attach(mFilled.back(), 0);
-        fb.finish(1, "ism push");
-        mFilledFramebuffers.push_back(std::move(fb));
-      }
-    }
   }
-  c.resources.put("ism.atlas_raw", &mRaw);
-  const bool pullPushOn = c.settings.getBool("ism.pull_push") && !mFilled.empty();
-  c.resources.put("ism.atlas", pullPushOn ? &mFilled[0] : &mRaw);
+  c.resources.put("ism.atlas_raw", &mAtlas.raw());
+  c.resources.put("ism.atlas", &mAtlas.atlas(c.settings.getBool("ism.pull_push")));
 }
 
 void IsmPass::splatRaster(const FrameContext& c, int vpls) {
-  mRawFramebuffer.bind();
-  gl::clearDepth(mRawFramebuffer, 1.0f);
-  gl::setViewport(0, 0, mLayout.width(), mLayout.height());
+  const ism::AtlasLayout& layout = mAtlas.layout();
+  mAtlas.rawFramebuffer().bind();
+  gl::clearDepth(mAtlas.rawFramebuffer(), 1.0f);
+  gl::setViewport(0, 0, layout.width(), layout.height());
   gl::setDepth(gl::DepthTest::Less, true);
   mSplatRaster.use();
   mSplatRaster.set("uPointsPerMap", mPointsPerMap);
   mSplatRaster.set("uSlices", mPointSet.slices());
-  mSplatRaster.set("uTile", mLayout.tile);
-  mSplatRaster.set("uColumns", mLayout.columns);
-  mSplatRaster.set("uAtlasSize", glm::vec2(mLayout.width(), mLayout.height()));
+  mSplatRaster.set("uTile", layout.tile);
+  mSplatRaster.set("uColumns", layout.columns);
+  mSplatRaster.set("uAtlasSize", glm::vec2(layout.width(), layout.height()));
   mSplatRaster.set("uFar", c.gpuScene.diameter());
   const int vplsPerDraw = std::max(1, kPointsPerDraw / mPointsPerMap);
   for (int first = 0; first < vpls; first += vplsPerDraw) {
@@ -178,48 +134,18 @@ void IsmPass::splatRaster(const FrameContext& c, int vpls) {
 }
 
 void IsmPass::splatCompute(const FrameContext& c, int vpls) {
-  mDepthBits.bindStorage(ML_BINDING_ISM_DEPTH_BITS);
+  const ism::AtlasLayout& layout = mAtlas.layout();
+  mAtlas.bindSplatBuffer();
   mSplatCompute.use();
   mSplatCompute.set("uPointsPerMap", mPointsPerMap);
   mSplatCompute.set("uSlices", mPointSet.slices());
-  mSplatCompute.set("uTile", mLayout.tile);
-  mSplatCompute.set("uColumns", mLayout.columns);
-  mSplatCompute.set("uAtlasWidth", mLayout.width());
+  mSplatCompute.set("uTile", layout.tile);
+  mSplatCompute.set("uColumns", layout.columns);
+  mSplatCompute.set("uAtlasWidth", layout.width());
   mSplatCompute.set("uFar", c.gpuScene.diameter());
   mSplatCompute.set("uFirstVpl", 0);
   gl::dispatchCompute(groups(mPointsPerMap, ML_ISM_SPLAT_GROUP), vpls, 1);
-  gl::memoryBarrierAll();
-  mRawFramebuffer.bind();
-  gl::setViewport(0, 0, mLayout.width(), mLayout.height());
-  mResolve.use();
-  mResolve.set("uAtlasWidth", mLayout.width());
-  gl::drawFullscreenTriangle();
-  gl::memoryBarrierAll();  // the reset buffer, before the next frame's atomics
-}
-
-void IsmPass::pullPush() {
-  const int levels = int(mPulled.size()) + 1;
-  mPull.use();
-  for (int l = 1; l < levels; ++l) {
-    const gl::Texture& fine = l == 1 ? mRaw : mPulled[size_t(l - 2)];
-    fine.bind(ML_UNIT_SOURCE);
-    mPull.set("uFineIsDepth", l == 1 ? 1 : 0);
-    mPulledFramebuffers[size_t(l - 1)].bind();
-    gl::setViewport(0, 0, mLayout.width() >> l, mLayout.height() >> l);
-    gl::drawFullscreenTriangle();
-  }
-  mPush.use();
-  for (int l = levels - 2; l >= 0; --l) {
-    const gl::Texture& pulled = l == 0 ? mRaw : mPulled[size_t(l - 1)];
-    const gl::Texture& coarse = l == levels - 2 ? mPulled.back() : mFilled[size_t(l + 1)];
-    pulled.bind(ML_UNIT_SOURCE);
-    coarse.bind(ML_UNIT_SOURCE_2);
-    mPush.set("uPulledIsDepth", l == 0 ? 1 : 0);
-    mPush.set("uTile", mLayout.tile >> l);
-    mFilledFramebuffers[size_t(l)].bind();
-    gl::setViewport(0, 0, mLayout.width() >> l, mLayout.height() >> l);
-    gl::drawFullscreenTriangle();
-  }
+  mAtlas.resolve();
 }
 
 void IsmPass::execute(const FrameContext& c) {
@@ -228,7 +154,7 @@ void IsmPass::execute(const FrameContext& c) {
   mPoints.bindStorage(ML_BINDING_ISM_POINTS);
   if (mCompute) splatCompute(c, vpls);
   else splatRaster(c, vpls);
-  if (c.settings.getBool("ism.pull_push")) pullPush();
+  if (c.settings.getBool("ism.pull_push")) mAtlas.pullPush();
 }
 
 }  // namespace ml

@@ -7,6 +7,7 @@
 
 #include "gl/Program.h"
 #include "passes/Pass.h"
+#include "passes/ism/IsmAtlas.h"
 #include "passes/ism/IsmMath.h"
 #include "passes/ism/IsmPointSet.h"
 
@@ -21,7 +22,7 @@ class IsmPass final : public Pass {
   void execute(const FrameContext& context) override;
   bool reloadShaders() override;
 
-  const ism::AtlasLayout& layout() const { return mLayout; }
+  const ism::AtlasLayout& layout() const { return mAtlas.layout(); }
   const IsmPointSet& pointSet() const { return mPointSet; }
   const TriangleSoup& triangles() const { return mSoup; }
   // Recomputes the points' world positions from new vertex positions (same triangles) and uploads them: what an
@@ -31,22 +32,16 @@ class IsmPass final : public Pass {
  private:
   void splatRaster(const FrameContext& c, int vpls);
   void splatCompute(const FrameContext& c, int vpls);
-  void pullPush();
 
-  gl::Program mSplatRaster, mSplatCompute, mResolve, mPull, mPush;
-  ism::AtlasLayout mLayout;
+  gl::Program mSplatRaster, mSplatCompute;
+  IsmAtlas mAtlas;
   int mVpls = 0, mPointsPerMap = 0;
   bool mCompute = false;
   uint32_t mSeed = 0;
   const Scene* mScene = nullptr;
   TriangleSoup mSoup;
   IsmPointSet mPointSet;
-  gl::Buffer mPoints, mDepthBits;
-  gl::Texture mRaw;  // Depth32F (raster) or R32F (compute, resolved)
-  gl::Framebuffer mRawFramebuffer;
-  std::vector<gl::Texture> mPulled;  // levels 1..L (RG32F: depth, weight)
-  std::vector<gl::Texture> mFilled;  // levels 0..L-1 (RG32F)
-  std::vector<gl::Framebuffer> mPulledFramebuffers, mFilledFramebuffers;
+  gl::Buffer mPoints;
 };
 
 }  // namespace ml

@@ -64,8 +64,9 @@ void VplGatherPass::registerSettings(PropertyRegistry& r) {
   r.addBool("vpl_gather.enabled", true, "indirect light from VPLs (off: no rsm, vpl_sample, shadow or gather pass)");
   r.addFloat("vpl_gather.bound", 4.0, 0.0, std::numeric_limits<double>::infinity(), "1/m²",
              "b: the geometry term is clamped to min(G, b) (\"inf\": no clamping); the bounding radius is 1/√b");
-  r.addEnum("vpl_gather.visibility", "exact", {"exact", "ism", "none"},
-            "VPL visibility: exact hemicube shadow maps (shadow_exact), imperfect shadow maps (ism), or none (V = 1)");
+  r.addEnum("vpl_gather.visibility", "exact", {"exact", "ism", "none", "micro"},
+            "VPL visibility: exact hemicube shadow maps (shadow_exact), imperfect shadow maps (ism), none (V = 1), or "
+            "paraboloid maps micro-rendered from a point hierarchy (micro)");
   r.addInt("vpl_gather.interleave", 1, 1, 8, "pixels",
            "k: interleaved sampling over k×k pixel blocks (each pixel gathers 1/k² of the VPLs), 1 = off");
   r.addBool("vpl_gather.cull", true,

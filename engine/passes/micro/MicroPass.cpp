@@ -1,0 +1,137 @@
+#include "passes/micro/MicroPass.h"
+
+#include <algorithm>
+
+#include "core/Error.h"
+#include "core/Log.h"
+#include "gl/State.h"
+#include "passes/common/GpuScene.h"
+#include "passes/common/Predicates.h"
+#include "passes/common/VplSlots.h"
+#include "shared/Bindings.h"
+#include "shared/Micro.h"
+#include "shared/Views.h"
+
+namespace ml {
+
+static_assert(sizeof(MicroNode) == sizeof(gpu::MicroNodeGpu), "MicroNode is uploaded as MicroNodeGpu");
+
+PassDescriptor MicroPass::describe() {
+  PassDescriptor d;
+  d.name = "micro";
+  d.summary = "micro-rendering: each VPL's paraboloid map splatted from a cut through a point hierarchy of all "
+              "surfaces, then pull-push";
+  d.create = [] { return std::make_unique<MicroPass>(); };
+  d.registerSettings = [](PropertyRegistry& r, const PassRegistry&) { registerSettings(r); };
+  d.enabled = [](const Scene& scene, const Settings& s) {
+    return indirectLightEnabled(scene, s) && s.getEnum("vpl_gather.visibility") == "micro";
+  };
+  d.inputs = {{"vpl_sample.vpls", ResourceKind::Buffer, false, Access::Storage}};
+  const SizeRule atlas = SizeRule::byPass("one micro.tile_size² tile per VPL, as square as fits GL_MAX_TEXTURE_SIZE");
+  d.outputs = {
+      {"micro.atlas", ResourceKind::Texture2D, gl::Format::RG32F, atlas,
+       "after pull-push (depth, footprint); the raw splat when micro.pull_push is off", std::nullopt,
+       {{"micro_atlas", ML_VIEW_ATLAS_DEPTH, 'B', "the micro-rendered atlas after pull-push"}}},
+      {"micro.atlas_raw", ResourceKind::Texture2D, gl::Format::R32F, atlas,
+       "the splat of the cut: distance / scene diameter, 1 where empty", std::nullopt,
+       {{"micro_atlas_raw", ML_VIEW_ATLAS_DEPTH, 'B', "the micro-rendered atlas as splatted"}}},
+  };
+  return d;
+}
+
+void MicroPass::registerSettings(PropertyRegistry& r) {
+  r.addInt("micro.tile_size", 32, 16, 128, "texels", "width and height of each VPL's paraboloid map (a power of two)");
+  r.addFloat("micro.leaf_size", 1.0 / 128.0, 1.0 / 4096.0, 0.25, "× scene diameter",
+             "longest side of the sub-triangles whose discs are the hierarchy's leaves (grown until at most 4M "
+             "leaves)");
+  r.addFloat("micro.cut", 1.0, 0.125, 8.0, "texels",
+             "an inner node whose bounding sphere spans at most this many texels of a VPL's map is splatted as one "
+             "point");
+  r.addBool("micro.pull_push", true, "fill the maps' remaining holes by pull-push (off: the raw splat is looked up)");
+  r.addFloat("micro.depth_bias", 1.5, 0.0, 64.0, "texels",
+             "as ism.depth_bias: subtracted from the receiver's distance, in paraboloid texel footprints, slope-scaled");
+  r.addFloat("micro.normal_offset", 0.5, 0.0, 64.0, "texels",
+             "receiver moved along its normal by this many paraboloid texel footprints before the lookup");
+  r.addInt("micro.roots", 512, 1, 65536, "",
+           "subtrees of the hierarchy traversed in parallel for each VPL (one invocation each)");
+}
+
+MicroPass::MicroPass() : mSplat({{gl::Stage::Compute, "passes/micro/splat.comp"}}, "", "micro splat") {}
+
+bool MicroPass::reloadShaders() {
+  const bool ok = mSplat.reload();
+  return mAtlas.reloadShaders() && ok;
+}
+
+void MicroPass::upload() {
+  const std::vector<MicroNode>& nodes = mHierarchy.nodes();
+  const std::vector<uint32_t>& frontier = mHierarchy.frontier();
+  if (nodes.empty()) {
+    const MicroNode none{};
+    mNodes = gl::Buffer(sizeof(MicroNode), &none, "micro nodes");
+    const uint32_t zero = 0;
+    mFrontier = gl::Buffer(sizeof(uint32_t), &zero, "micro frontier");
+    return;
+  }
+  mNodes = gl::Buffer(nodes.size() * sizeof(MicroNode), nodes.data(), "micro nodes");
+  mFrontier = gl::Buffer(frontier.size() * sizeof(uint32_t), frontier.data(), "micro frontier");
+}
+
+void MicroPass::updatePositions(const TriangleSoup& moved) {
+  if (mHierarchy.nodes().empty()) return;
+  mHierarchy.refit(moved);
+  mNodes.update(0, mHierarchy.nodes().size() * sizeof(MicroNode), mHierarchy.nodes().data());
+}
+
+void MicroPass::setup(const FrameContext& c) {
+  const int vpls = vplSlots(c.scene, c.settings);
+  const int tile = c.settings.getInt("micro.tile_size");
+  if (!ism::isPowerOfTwo(tile))
+    throw InputError("", "micro.tile_size", "must be a power of two (16, 32, 64 or 128), got " + std::to_string(tile));
+  const float leafSize = float(c.settings.getFloat("micro.leaf_size")) * c.gpuScene.diameter();
+  const int roots = c.settings.getInt("micro.roots");
+  if (mScene != &c.scene || leafSize != mLeafSize || roots != mRoots) {
+    mScene = &c.scene;
+    mLeafSize = leafSize;
+    mRoots = roots;
+    mHierarchy = PointHierarchy::build(TriangleSoup::fromScene(c.scene), leafSize, roots);
+    if (mHierarchy.leafSize() > leafSize * 1.001f)
+      logInfo("micro: " + std::to_string(mHierarchy.leafCount()) + " leaves; leaf size grown to " +
+              std::to_string(mHierarchy.leafSize()) + " m to fit");
+    upload();
+  }
+  if (vpls != mVpls || tile != mAtlas.layout().tile || !mAtlas.allocated()) {
+    const auto layout = ism::atlasLayout(vpls, tile, gl::maxTextureSize());
+    if (!layout)
+      throw InputError("", "micro.tile_size",
+                       std::to_string(vpls) + " VPL maps of " + std::to_string(tile) + "² texels do not fit in a " +
+                           std::to_string(gl::maxTextureSize()) + "² atlas; lower micro.tile_size or vpl_sample.count");
+    mAtlas.allocate(*layout, true, "micro");
+    mVpls = vpls;
+  }
+  c.resources.put("micro.atlas_raw", &mAtlas.raw());
+  c.resources.put("micro.atlas", &mAtlas.atlas(c.settings.getBool("micro.pull_push")));
+}
+
+void MicroPass::execute(const FrameContext& c) {
+  const ism::AtlasLayout& layout = mAtlas.layout();
+  const int roots = int(mHierarchy.frontier().size());
+  c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
+  mNodes.bindStorage(ML_BINDING_MICRO_NODES);
+  mFrontier.bindStorage(ML_BINDING_MICRO_FRONTIER);
+  mAtlas.bindSplatBuffer();
+  if (roots > 0) {
+    mSplat.use();
+    mSplat.set("uRoots", roots);
+    mSplat.set("uTile", layout.tile);
+    mSplat.set("uColumns", layout.columns);
+    mSplat.set("uAtlasWidth", layout.width());
+    mSplat.set("uFar", c.gpuScene.diameter());
+    mSplat.set("uCut", float(c.settings.getFloat("micro.cut")));
+    gl::dispatchCompute((roots + ML_MICRO_GROUP - 1) / ML_MICRO_GROUP, mVpls, 1);
+  }
+  mAtlas.resolve();
+  if (c.settings.getBool("micro.pull_push")) mAtlas.pullPush();
+}
+
+}  // namespace ml

@@ -1,0 +1,203 @@
+#include "passes/micro/PointHierarchy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace ml {
+
+namespace {
+
+struct Corners {
+  glm::vec3 p[3];
+};
+
+Corners worldCorners(const TriangleSoup& soup, const MicroLeafSource& s) {
+  const glm::vec3 a = soup.positions[soup.indices[3 * s.triangle]];
+  const glm::vec3 b = soup.positions[soup.indices[3 * s.triangle + 1]];
+  const glm::vec3 c = soup.positions[soup.indices[3 * s.triangle + 2]];
+  Corners r;
+  for (int k = 0; k < 3; ++k) {
+    const glm::vec2 uv = s.corners[k];
+    r.p[k] = (1.0f - uv.x - uv.y) * a + uv.x * b + uv.y * c;
+  }
+  return r;
+}
+
+// The leaf disc of a sub-triangle: centroid, unit normal, the largest corner distance (the disc holds the triangle).
+// A degenerate sub-triangle (of a moved, collapsed triangle) keeps radius 0 and normal 0: it covers nothing.
+MicroNode leafDisc(const Corners& k) {
+  MicroNode n;
+  n.center = (k.p[0] + k.p[1] + k.p[2]) / 3.0f;
+  const glm::vec3 cr = glm::cross(k.p[1] - k.p[0], k.p[2] - k.p[0]);
+  const float len = glm::length(cr);
+  n.normal = len > 0.0f && std::isfinite(len) ? cr / len : glm::vec3(0.0f);
+  for (int i = 0; i < 3; ++i) n.radius = std::max(n.radius, glm::length(k.p[i] - n.center));
+  return n;
+}
+
+// Smallest sphere holding spheres a and b.
+void enclose(const MicroNode& a, const MicroNode& b, MicroNode& out) {
+  const glm::vec3 d = b.center - a.center;
+  const float dist = glm::length(d);
+  if (dist + b.radius <= a.radius) {
+    out.center = a.center;
+    out.radius = a.radius;
+  } else if (dist + a.radius <= b.radius) {
+    out.center = b.center;
+    out.radius = b.radius;
+  } else {
+    const float r = 0.5f * (dist + a.radius + b.radius);
+    out.center = a.center + d * ((r - a.radius) / dist);
+    // Float rounding: grow until both children are inside.
+    out.radius = std::max({r, glm::length(a.center - out.center) + a.radius, glm::length(b.center - out.center) + b.radius});
+  }
+}
+
+int subdivisions(const TriangleSoup& soup, size_t t, float h) {
+  const glm::vec3 a = soup.positions[soup.indices[3 * t]], b = soup.positions[soup.indices[3 * t + 1]],
+                  c = soup.positions[soup.indices[3 * t + 2]];
+  const float e = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+  if (!(h > 0.0f)) return 1;
+  return std::max(1, int(std::ceil(std::min(e / h, 4096.0f))));
+}
+
+bool degenerate(const TriangleSoup& soup, size_t t) {
+  const glm::vec3 a = soup.positions[soup.indices[3 * t]], b = soup.positions[soup.indices[3 * t + 1]],
+                  c = soup.positions[soup.indices[3 * t + 2]];
+  const float area = glm::length(glm::cross(b - a, c - a));
+  return !(area > 0.0f) || !std::isfinite(area);
+}
+
+}  // namespace
+
+PointHierarchy PointHierarchy::build(const TriangleSoup& soup, float leafSize, int frontierSize) {
+  PointHierarchy h;
+  const size_t triangles = soup.triangleCount();
+  float size = leafSize;
+  // Leaf size: as asked, or larger until the leaves fit.
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    size_t total = 0;
+    for (size_t t = 0; t < triangles; ++t) {
+      if (degenerate(soup, t)) continue;
+      const size_t m = size_t(subdivisions(soup, t, size));
+      total += m * m;
+    }
+    if (total <= kMaxMicroLeaves) break;
+    size *= std::sqrt(float(double(total) / double(kMaxMicroLeaves))) * 1.01f;
+  }
+  h.mLeafSize = size;
+
+  std::vector<MicroLeafSource> sources;
+  for (size_t t = 0; t < triangles; ++t) {
+    if (degenerate(soup, t)) continue;
+    const int m = subdivisions(soup, t, size);
+    const float s = 1.0f / float(m);
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; i + j < m; ++j) {
+        MicroLeafSource up{uint32_t(t), {{i * s, j * s}, {(i + 1) * s, j * s}, {i * s, (j + 1) * s}}};
+        sources.push_back(up);
+        if (i + j < m - 1) {
+          MicroLeafSource down{uint32_t(t), {{(i + 1) * s, j * s}, {(i + 1) * s, (j + 1) * s}, {i * s, (j + 1) * s}}};
+          sources.push_back(down);
+        }
+      }
+  }
+  if (sources.empty()) return h;
+
+  std::vector<MicroNode> leaves(sources.size());
+  for (size_t k = 0; k < sources.size(); ++k) leaves[k] = leafDisc(worldCorners(soup, sources[k]));
+
+  // Depth-first build by median splits of the leaf centres along the widest axis of their bounds.
+  std::vector<uint32_t> order(sources.size());
+  std::iota(order.begin(), order.end(), 0u);
+  h.mNodes.reserve(2 * sources.size());
+  h.mSources.reserve(sources.size());
+  h.mLeafNode.reserve(sources.size());
+  int frontierDepth = 0;
+  while ((1 << frontierDepth) < std::max(1, frontierSize)) ++frontierDepth;
+  // Explicit recursion: a node is appended, then its left subtree, then its right; skip set when the subtree ends.
+  struct Frame {
+    size_t begin, end, mid;
+    uint32_t node;
+    int depth, stage;
+  };
+  std::vector<Frame> stack;
+  stack.push_back({0, order.size(), 0, 0, 0, 0});
+  while (!stack.empty()) {
+    Frame& f = stack.back();
+    if (f.stage == 0) {
+      f.node = uint32_t(h.mNodes.size());
+      h.mNodes.emplace_back();
+      if (f.depth == frontierDepth || f.end - f.begin == 1) h.mFrontier.push_back(f.node);
+      if (f.end - f.begin == 1) {
+        const uint32_t k = order[f.begin];
+        MicroNode leaf = leaves[k];
+        leaf.skip = f.node + 1;
+        h.mNodes[f.node] = leaf;
+        h.mSources.push_back(sources[k]);
+        h.mLeafNode.push_back(f.node);
+        stack.pop_back();
+        continue;
+      }
+      glm::vec3 lo(INFINITY), hi(-INFINITY);
+      for (size_t i = f.begin; i < f.end; ++i) {
+        lo = glm::min(lo, leaves[order[i]].center);
+        hi = glm::max(hi, leaves[order[i]].center);
+      }
+      const glm::vec3 ext = hi - lo;
+      const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : ext.y >= ext.z ? 1 : 2;
+      f.mid = f.begin + (f.end - f.begin) / 2;
+      std::nth_element(order.begin() + long(f.begin), order.begin() + long(f.mid), order.begin() + long(f.end),
+                       [&](uint32_t a, uint32_t b) { return leaves[a].center[axis] < leaves[b].center[axis]; });
+      f.stage = 1;
+      const Frame child{f.begin, f.mid, 0, 0, f.depth + 1, 0};
+      stack.push_back(child);
+    } else if (f.stage == 1) {
+      f.stage = 2;
+      const Frame child{f.mid, f.end, 0, 0, f.depth + 1, 0};
+      stack.push_back(child);
+    } else {
+      h.mNodes[f.node].skip = uint32_t(h.mNodes.size());
+      stack.pop_back();
+    }
+  }
+  // A frontier node at depth frontierDepth hides any deeper leaf that was also pushed: keep only the outermost.
+  std::vector<uint32_t> frontier;
+  uint32_t coveredUntil = 0;
+  std::sort(h.mFrontier.begin(), h.mFrontier.end());
+  for (uint32_t r : h.mFrontier) {
+    if (r < coveredUntil) continue;
+    frontier.push_back(r);
+    coveredUntil = h.mNodes[r].skip;
+  }
+  h.mFrontier = std::move(frontier);
+  h.fitSpheres();
+  return h;
+}
+
+void PointHierarchy::fitSpheres() {
+  // Children follow their parent in depth-first order: walking backwards fits every child before its parent.
+  for (size_t i = mNodes.size(); i-- > 0;) {
+    MicroNode& n = mNodes[i];
+    if (n.leaf(uint32_t(i))) continue;
+    const MicroNode& left = mNodes[i + 1];
+    const MicroNode& right = mNodes[left.skip];
+    const uint32_t skip = n.skip;
+    enclose(left, right, n);
+    n.normal = glm::vec3(0.0f);
+    n.skip = skip;
+  }
+}
+
+void PointHierarchy::refit(const TriangleSoup& moved) {
+  for (size_t k = 0; k < mSources.size(); ++k) {
+    const uint32_t index = mLeafNode[k];
+    MicroNode leaf = leafDisc(worldCorners(moved, mSources[k]));
+    leaf.skip = index + 1;
+    mNodes[index] = leaf;
+  }
+  fitSpheres();
+}
+
+}  // namespace ml
