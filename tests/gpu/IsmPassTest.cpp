@@ -204,6 +204,11 @@ struct Agreement {
   long lookups = 0, same = 0;
   long falseShadow = 0, leak = 0;  // ISM shadowed where exact is lit; ISM lit where exact is shadowed
   double energyRatio = 0.0;  // Σ indirect (ISM) / Σ indirect (exact)
+  // ML_ISM_DIAGNOSE: disagreements by depth gap to the nearest tap (footprints: <2, <4, <8, <16, more), by the
+  // receiver's cos toward the VPL (<0.25, <0.5, more), by distance (<0.1, <0.25, more × far), by rim (|uv|² > 0.8).
+  long falseGap[5] = {}, leakGap[5] = {}, falseCos[3] = {}, leakCos[3] = {}, falseDist[3] = {}, leakDist[3] = {};
+  long falseRim[2] = {}, leakRim[2] = {};
+  long falseTruth[2] = {}, leakTruth[2] = {};  // ray cast from receiver to VPL: clear, blocked
 };
 
 Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std::vector<std::string>& ismSettings) {
@@ -211,9 +216,13 @@ Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std
   std::vector<std::string> exactSet = common, ismSet = common;
   exactSet.push_back("vpl_gather.visibility=exact");
   ismSet.push_back("vpl_gather.visibility=ism");
-  ismSet.insert(ismSet.end(), ismSettings.begin(), ismSettings.end());  // may switch to micro
+  // "exact:k=v" items set the exact maps (the reference), the rest the imperfect ones (and may switch to micro).
+  for (const std::string& item : ismSettings)
+    (item.rfind("exact:", 0) == 0 ? exactSet : ismSet).push_back(item.rfind("exact:", 0) == 0 ? item.substr(6) : item);
   const bool micro = std::find(ismSettings.begin(), ismSettings.end(), "vpl_gather.visibility=micro") != ismSettings.end();
   const std::string pass = micro ? "micro" : "ism";
+  const bool diagnose = std::getenv("ML_ISM_DIAGNOSE") != nullptr;
+  const std::vector<Triangle> tris = diagnose && std::getenv("ML_ISM_RAYCAST") ? sceneTriangles(scene) : std::vector<Triangle>{};
   Renderer exact(scene, makeSettings(scene, size, exactSet));
   const LayeredImage exactImage = renderLayers(exact, scene.camera, {"indirect"});
   Renderer imperfect(scene, makeSettings(scene, size, ismSet));
@@ -247,6 +256,46 @@ Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std
       const double vi = ismLookup(ismAtlas, *layout, far, is.getFloat(pass + ".depth_bias"),
                                   is.getFloat(pass + ".normal_offset"), v, y, n, x, nx);
       ++a.lookups;
+      if (diagnose && ((ve >= 0.5) != (vi >= 0.5))) {
+        // Depth gap between the receiver and the nearest stored depth of its 2×2 taps, in texel footprints.
+        glm::dvec3 t, b;
+        manylight::orthonormalFrame(n, t, b);
+        const glm::dvec3 local = toFrame(x - y, t, b, n);
+        const double dist = glm::length(local);
+        const glm::dvec2 uv = manylight::paraboloidFromDirection(local / dist);
+        const glm::dvec2 texel = (uv * 0.5 + 0.5) * double(layout->tile) - 0.5;
+        const glm::ivec2 origin = layout->origin(v);
+        double nearest = 1e30;
+        for (int j = 0; j < 4; ++j) {
+          const glm::ivec2 tc = glm::clamp(glm::ivec2(glm::floor(texel)) + glm::ivec2(j & 1, j >> 1), glm::ivec2(0),
+                                           glm::ivec2(layout->tile - 1));
+          nearest = std::min(nearest, double(ismAtlas.at(origin.x + tc.x, origin.y + tc.y)) * far);
+        }
+        const double gap = (dist - nearest) / ism::texelFootprint(dist, uv, layout->tile);
+        const double cosX = glm::dot(nx, glm::normalize(y - x));
+        const int gb = gap < 2 ? 0 : gap < 4 ? 1 : gap < 8 ? 2 : gap < 16 ? 3 : 4;
+        const int cb = cosX < 0.25 ? 0 : cosX < 0.5 ? 1 : 2;
+        const int db = dist < 0.1 * far ? 0 : dist < 0.25 * far ? 1 : 2;
+        const int rb = glm::dot(uv, uv) > 0.8 ? 1 : 0;
+        (ve >= 0.5 ? a.falseGap : a.leakGap)[gb]++;
+        (ve >= 0.5 ? a.falseCos : a.leakCos)[cb]++;
+        (ve >= 0.5 ? a.falseDist : a.leakDist)[db]++;
+        (ve >= 0.5 ? a.falseRim : a.leakRim)[rb]++;
+        if (!tris.empty()) {
+          const glm::dvec3 d = (y - x) / glm::length(y - x);
+          const bool blocked = occluded(tris, x, d, 1e-3 * glm::length(y - x), glm::length(y - x) * (1.0 - 1e-3));
+          (ve >= 0.5 ? a.falseTruth : a.leakTruth)[blocked ? 1 : 0]++;
+          static int printed = 0;
+          if (ve >= 0.5 && !blocked && gap > 16 && printed < 12 && std::getenv("ML_ISM_PRINT")) {
+            ++printed;
+            const Hit hit = closestHit(tris, y, (x - y) / glm::length(x - y), 1e-6);
+            std::printf("  phantom: vpl %d y (%.3f %.3f %.3f) n (%.2f %.2f %.2f) x (%.3f %.3f %.3f) nx (%.2f %.2f %.2f) "
+                        "dist %.3f stored %.3f uv (%.3f %.3f) first hit y->x %.3f\n",
+                        v, y.x, y.y, y.z, n.x, n.y, n.z, x.x, x.y, x.z, nx.x, nx.y, nx.z, dist, nearest, uv.x, uv.y,
+                        hit.t);
+          }
+        }
+      }
       a.same += (ve >= 0.5) == (vi >= 0.5);
       a.falseShadow += ve >= 0.5 && vi < 0.5;
       a.leak += ve < 0.5 && vi >= 0.5;
@@ -326,6 +375,23 @@ TEST_F(IsmPassGpu, DISABLED_SettingsSweep) {
     std::printf("%s: agreement %.2f %% (false shadow %.2f %%, leak %.2f %%) energy %.4f\n", item.c_str(),
                 100.0 * double(r.same) / double(r.lookups), 100.0 * double(r.falseShadow) / double(r.lookups),
                 100.0 * double(r.leak) / double(r.lookups), r.energyRatio);
+    if (std::getenv("ML_ISM_DIAGNOSE")) {
+      auto row = [&](const char* what, const long* v, int n) {
+        std::printf("  %-12s", what);
+        for (int i = 0; i < n; ++i) std::printf(" %6.2f%%", 100.0 * double(v[i]) / double(r.lookups));
+        std::printf("\n");
+      };
+      row("false gap", r.falseGap, 5);
+      row("leak gap", r.leakGap, 5);
+      row("false cos", r.falseCos, 3);
+      row("leak cos", r.leakCos, 3);
+      row("false dist", r.falseDist, 3);
+      row("leak dist", r.leakDist, 3);
+      row("false rim", r.falseRim, 2);
+      row("leak rim", r.leakRim, 2);
+      row("false truth", r.falseTruth, 2);
+      row("leak truth", r.leakTruth, 2);
+    }
     start = end + 1;
   }
 }

@@ -9,6 +9,7 @@
 // texel keeps the nearest depth (distance / far). Single precision, as the shader.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include "passes/ism/IsmMath.h"
@@ -46,6 +47,7 @@ inline glm::ivec2 texelOf(const glm::vec3& local, int tile) {
 
 struct TraversalStats {
   long visited = 0, innerSplats = 0, leafSplats = 0, texelsWritten = 0;
+  std::function<void(glm::ivec2 texel, float depth, uint32_t node)> onWrite;  // optional: every write
 };
 
 // One VPL (at y, unit normal n) into a tile×tile depth image (row-major, row 0 = texel y 0), initialised to
@@ -54,7 +56,9 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
                      std::vector<float>& depth, TraversalStats* stats = nullptr) {
   const Frame f = frameOf(n);
   const std::vector<MicroNode>& nodes = h.nodes();
+  uint32_t current = 0;
   auto write = [&](glm::ivec2 q, float d) {
+    if (stats && stats->onWrite) stats->onWrite(q, d, current);
     float& t = depth[size_t(q.y) * size_t(tile) + size_t(q.x)];
     t = std::min(t, std::min(d, float(ML_ISM_EMPTY_DEPTH)));
     if (stats) ++stats->texelsWritten;
@@ -65,6 +69,7 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
   const uint32_t end = nodes[root].skip;
   while (i < end) {
     const MicroNode& node = nodes[i];
+    current = i;
     if (stats) ++stats->visited;
     const glm::vec3 c = f.local(node.center - y);
     const float r = node.radius;

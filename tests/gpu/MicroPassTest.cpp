@@ -1,0 +1,97 @@
+// micro vs CPU (engine/README.md, Tests): the raw atlas of the cut traversal against the CPU traversal of the same
+// hierarchy (engine/passes/micro/MicroMath.h), VPL by VPL; the agreement with exact visibility is measured with the
+// ISM's in IsmPassTest.cpp (one lookup code for both).
+#include "GpuTestUtil.h"
+#include "passes/ism/IsmMath.h"
+#include "passes/micro/MicroMath.h"
+#include "passes/micro/PointHierarchy.h"
+#include "shared/Ism.h"
+#include "shared/Vpl.h"
+
+namespace ml::gputest {
+namespace {
+
+class MicroPassGpu : public GpuTest {};
+
+TEST_F(MicroPassGpu, RawAtlasMatchesTheCpuTraversal) {
+  for (const std::string name : {"cornell_spot.json", "integrating_sphere.json"}) {
+    const Scene scene = loadSceneFile(shippedScene(name));
+    const int count = 40, tile = 32;
+    Renderer renderer(scene, makeSettings(scene, {16, 16},
+                                          {"vpl_sample.count=" + std::to_string(count), "vpl_gather.visibility=micro",
+                                           "micro.tile_size=" + std::to_string(tile), "micro.roots=96"}));
+    renderer.render(scene.camera, 0, 0.0);
+    const Settings& s = renderer.settings();
+    const gl::Texture& raw = renderer.resources().get("micro.atlas_raw");
+    const int slots = raw.width() / tile * (raw.height() / tile);
+    ASSERT_GE(slots, count);
+    const auto layout = ism::atlasLayout(slots, tile, 1 << 14);
+    const std::vector<float> gpu = raw.readFloats();
+    std::vector<gpu::VplGpu> vpls(static_cast<size_t>(count));
+    renderer.resources().getBuffer("vpl_sample.vpls").read(0, vpls.size() * sizeof(gpu::VplGpu), vpls.data());
+
+    const float diameter = 2.0f * scene.bounds().radius();
+    const PointHierarchy h = PointHierarchy::build(TriangleSoup::fromScene(scene),
+                                                   float(s.getFloat("micro.leaf_size")) * diameter, 96);
+    long same = 0, total = 0, covered = 0, used = 0;
+    for (int v = 0; v < count; ++v) {
+      if (vpls[size_t(v)].positionBounce.w == 0.0f) continue;
+      ++used;
+      std::vector<float> cpu(size_t(tile) * tile, float(ML_ISM_EMPTY_DEPTH));
+      micro::splatVpl(h, glm::vec3(vpls[size_t(v)].positionBounce), glm::vec3(vpls[size_t(v)].normal), tile, diameter,
+                      float(s.getFloat("micro.cut")), cpu);
+      const glm::ivec2 o = layout->origin(v);
+      for (int y = 0; y < tile; ++y)
+        for (int x = 0; x < tile; ++x) {
+          const float g = gpu[size_t(o.y + y) * raw.width() + size_t(o.x + x)], c = cpu[size_t(y) * tile + x];
+          ++total;
+          covered += c < float(ML_ISM_EMPTY_DEPTH);
+          same += std::abs(g - c) <= 1e-5f;
+        }
+    }
+    std::printf("%s: micro raw atlas, %ld of %ld texels as on the CPU (%ld covered, %ld VPLs)\n", name.c_str(), same,
+                total, covered, used);
+    EXPECT_GT(used, count / 2);
+    EXPECT_GT(covered, total / 3);
+    // A cut decision on a float border may go either way and change a texel or two.
+    EXPECT_GE(double(same) / double(total), 0.998) << name;
+  }
+}
+
+}  // namespace
+}  // namespace ml::gputest
+
+namespace ml::gputest {
+namespace {
+// Tuning aid (not run by ctest): which nodes write the texel toward ML_MICRO_X seen from the VPL at ML_MICRO_Y
+// (normal ML_MICRO_N), each "x y z", on ML_MICRO_SCENE (cornell_spot.json), tile ML_MICRO_TILE (32).
+TEST(MicroDebug, DISABLED_WritersOfATexel) {
+  auto vec = [](const char* name, glm::vec3 def) {
+    const char* e = std::getenv(name);
+    glm::vec3 v = def;
+    if (e) std::sscanf(e, "%f %f %f", &v.x, &v.y, &v.z);
+    return v;
+  };
+  const char* sceneName = std::getenv("ML_MICRO_SCENE");
+  const Scene scene = loadSceneFile(shippedScene(sceneName ? sceneName : "cornell_spot.json"));
+  const glm::vec3 y = vec("ML_MICRO_Y", {0, 0, 0}), n = glm::normalize(vec("ML_MICRO_N", {0, 1, 0})),
+                  x = vec("ML_MICRO_X", {0, 2, 0});
+  const int tile = std::getenv("ML_MICRO_TILE") ? std::atoi(std::getenv("ML_MICRO_TILE")) : 32;
+  const float diameter = 2.0f * scene.bounds().radius();
+  const PointHierarchy h = PointHierarchy::build(TriangleSoup::fromScene(scene), diameter / 128.0f, 512);
+  const micro::Frame f = micro::frameOf(n);
+  const glm::ivec2 target = micro::texelOf(f.local(x - y), tile);
+  std::printf("texel (%d %d), receiver at %.4f\n", target.x, target.y, glm::length(x - y));
+  std::vector<float> depth(size_t(tile) * tile, 1.0f);
+  micro::TraversalStats stats;
+  stats.onWrite = [&](glm::ivec2 q, float d, uint32_t node) {
+    if (q != target) return;
+    const MicroNode& m = h.nodes()[node];
+    std::printf("  node %u %s centre (%.4f %.4f %.4f) r %.4f normal (%.2f %.2f %.2f) depth %.4f m\n", node,
+                m.leaf(node) ? "leaf" : "inner", m.center.x, m.center.y, m.center.z, m.radius, m.normal.x, m.normal.y,
+                m.normal.z, d * diameter);
+  };
+  micro::splatVpl(h, y, n, tile, diameter, 1.0f, depth, &stats);
+}
+}  // namespace
+}  // namespace ml::gputest
