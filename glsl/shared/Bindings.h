@@ -17,6 +17,7 @@
                                     // (micro's too: both passes never run in one frame)
 #define ML_BINDING_MICRO_NODES 8    // micro's point hierarchy (shared/Micro.h)
 #define ML_BINDING_MICRO_FRONTIER 9 // micro's subtree roots (uint node indices)
+#define ML_BINDING_MICRO_TRIANGLES 10 // micro's leaf sub-triangles (three vec4 corners each)
 
 // ---- Texture units ----
 #define ML_UNIT_GBUFFER_POSITION 0

@@ -7,6 +7,7 @@
   namespace ml::gpu {     \
   using vec4 = glm::vec4; \
   using ivec4 = glm::ivec4; \
+  using uvec4 = glm::uvec4; \
   using mat4 = glm::mat4;
 #define ML_GPU_END }
 #else

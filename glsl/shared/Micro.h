@@ -1,25 +1,36 @@
 #pragma once
 // Micro-rendering [REGSKD10] (micro pass): the point hierarchy as the GPU reads it, and its constants (C++ and
-// GLSL). Node k is two vec4s: sphere (centre xyz, radius w; a leaf's w is its disc radius) and normal/skip (a leaf's
-// unit disc normal xyz; w: the uint bits of the index of the node after the subtree, so a leaf has skip = k + 1).
-// The same memory layout as ml::MicroNode (engine/passes/micro/PointHierarchy.h).
+// GLSL). Node k is a bounding sphere (centre xyz, radius w) and links (x: the leaf's index into the triangle buffer,
+// ML_MICRO_INNER for an inner node; y: the surfaces' mean normal, octahedral in two snorm16; z: the float bits of the
+// slab's half-thickness about the centre's plane along it; w: the index of the node after the subtree, so a leaf has
+// skip = k + 1). Leaf
+// j's sub-triangle is vec4s 3j..3j+2 of the triangle buffer (corners xyz). The same memory layout as ml::MicroNode
+// (engine/passes/micro/PointHierarchy.h).
 #include "shared/Bindings.h"
 #include "shared/Interop.h"
 
 // Threads per work group of the traversal (x: subtree roots; y: VPLs).
 #define ML_MICRO_GROUP 64
-// A leaf disc wider than this many texels (radius) is splatted over this radius only (the rest is left to
-// pull-push): bounds one invocation's work when a VPL sits next to a surface.
+// Links.x of an inner node.
+#define ML_MICRO_INNER 0xFFFFFFFFu
+// A node reaching further than this many texels from its centre is splatted over this reach only (the rest is left
+// to pull-push): bounds one invocation's work when a VPL sits next to a surface.
 #define ML_MICRO_MAX_SPLAT_RADIUS 8
 
+// A node whose slab is at most this fraction of its radius thick is splatted as the disc of its radius in its plane,
+// a thicker one as its sphere.
+#define ML_MICRO_FLAT 0.1
+// The texels tested around a node's centre: those whose centre is within its radius in texels times this (the map's
+// distortion across it) on both axes.
+#define ML_MICRO_WINDOW_MARGIN 1.1
 // Leaves and cut nodes whose centre lies within this sine of elevation of the VPL's surface plane are not splatted:
 // the VPL's own surface (and its tessellation's rounding) lies there, and it occludes nothing above the plane.
 #define ML_MICRO_MIN_ELEVATION 0.002
 
 ML_GPU_BEGIN
 struct MicroNodeGpu {
-  vec4 sphere;      // xyz: centre (m); w: radius (m)
-  vec4 normalSkip;  // xyz: leaf disc normal (0 for inner nodes); w: uint bits of skip
+  vec4 sphere;  // xyz: centre (m); w: radius (m)
+  uvec4 links;  // x: leaf index (ML_MICRO_INNER: inner node); y: normal (octahedral); z: thickness bits; w: skip
 };
 #ifdef __cplusplus
 static_assert(sizeof(MicroNodeGpu) == 2 * 16, "MicroNodeGpu must match std430");

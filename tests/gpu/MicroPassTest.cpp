@@ -87,9 +87,8 @@ TEST(MicroDebug, DISABLED_WritersOfATexel) {
   stats.onWrite = [&](glm::ivec2 q, float d, uint32_t node) {
     if (q != target) return;
     const MicroNode& m = h.nodes()[node];
-    std::printf("  node %u %s centre (%.4f %.4f %.4f) r %.4f normal (%.2f %.2f %.2f) depth %.4f m\n", node,
-                m.leaf(node) ? "leaf" : "inner", m.center.x, m.center.y, m.center.z, m.radius, m.normal.x, m.normal.y,
-                m.normal.z, d * diameter);
+    std::printf("  node %u %s centre (%.4f %.4f %.4f) r %.4f depth %.4f m\n", node, m.leaf(node) ? "leaf" : "inner",
+                m.center.x, m.center.y, m.center.z, m.radius, d * diameter);
   };
   micro::splatVpl(h, y, n, tile, diameter, 1.0f, depth, &stats);
 }

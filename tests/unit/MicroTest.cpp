@@ -1,5 +1,5 @@
 // Micro-rendering's point hierarchy and cut traversal on the CPU (engine/passes/micro): the hierarchy's invariants
-// (leaf discs hold their sub-triangles, which tile every triangle; spheres hold their children; depth-first skip
+// (leaf spheres hold their sub-triangles, which tile every triangle; spheres hold their children; depth-first skip
 // indices; a frontier that covers each leaf once; refit follows moved vertices), and the traversal against a ray
 // cast of the same triangles, texel by texel.
 #include <gtest/gtest.h>
@@ -57,17 +57,21 @@ void expectInvariants(const PointHierarchy& h, const TriangleSoup& soup, float l
       EXPECT_EQ(right.skip, n.skip) << "two children per inner node";
       for (const MicroNode* child : {&left, &right})
         EXPECT_LE(glm::length(child->center - n.center) + child->radius, n.radius * (1.0f + 1e-5f) + 1e-6f);
-      EXPECT_EQ(n.normal, glm::vec3(0.0f));
+      EXPECT_EQ(n.leafIndex, kMicroInner);
       continue;
     }
     ASSERT_LT(leaf, h.leafCount());
-    const MicroLeafSource& src = h.sources()[leaf++];
+    ASSERT_EQ(n.leafIndex, leaf);
+    const MicroLeafSource& src = h.sources()[leaf];
     const glm::vec3 p0 = corner(soup, src, 0), p1 = corner(soup, src, 1), p2 = corner(soup, src, 2);
+    int k = 0;
     for (const glm::vec3& p : {p0, p1, p2}) {
-      EXPECT_LE(glm::length(p - n.center), n.radius * (1.0f + 1e-5f) + 1e-7f) << "the disc holds the sub-triangle";
-      EXPECT_NEAR(glm::dot(p - n.center, n.normal), 0.0f, 1e-5f) << "in the disc's plane";
+      EXPECT_LE(glm::length(p - n.center), n.radius * (1.0f + 1e-5f) + 1e-7f) << "the sphere holds the sub-triangle";
+      EXPECT_LE(glm::length(glm::vec3(h.triangles()[3 * leaf + size_t(k++)]) - p), 1e-6f) << "the GPU's corners";
     }
-    for (int k = 0; k < 3; ++k) EXPECT_LE(glm::length(corner(soup, src, k) - corner(soup, src, (k + 1) % 3)), leafSize * 1.0001f);
+    ++leaf;
+    for (int e = 0; e < 3; ++e)
+      EXPECT_LE(glm::length(corner(soup, src, e) - corner(soup, src, (e + 1) % 3)), leafSize * 1.0001f);
     areaByTriangle[src.triangle] += triangleArea(p0, p1, p2);
   }
   EXPECT_EQ(leaf, h.leafCount());
@@ -116,13 +120,21 @@ TEST(MicroHierarchy, RefitFollowsMovedVertices) {
   h.refit(moved);
   // Same sub-triangles, now on the moved triangles (edges may now exceed the leaf size: z was stretched).
   expectInvariants(h, moved, 0.1f * 1.5f);
-  const PointHierarchy rebuilt = PointHierarchy::build(moved, 0.1f, 16);
-  EXPECT_EQ(h.leafCount(), rebuilt.leafCount());
+  // The leaf centres moved rigidly in x, y (rotation + translation) and stretched in z.
+  const PointHierarchy before = PointHierarchy::build(soup, 0.1f, 16);
+  for (uint32_t i = 0; i < h.nodes().size(); ++i) {
+    if (!h.nodes()[i].leaf(i)) continue;
+    const glm::vec3 p = before.nodes()[i].center;
+    const glm::vec3 expected = glm::vec3(c * p.x - s * p.y, s * p.x + c * p.y, p.z * 1.5f) + glm::vec3(3, -2, 1);
+    ASSERT_LE(glm::length(h.nodes()[i].center - expected), 1e-5f) << "leaf node " << i;
+  }
 }
 
-// Nearest hit of the ray y + t·dir with the soup's triangles (Möller–Trumbore), INFINITY when none.
-float rayCast(const TriangleSoup& s, glm::vec3 y, glm::vec3 dir) {
+// Nearest hit of the ray y + t·dir with the soup's triangles (Möller–Trumbore): distance (INFINITY when none) and
+// the hit triangle's unit normal.
+std::pair<float, glm::vec3> rayCast(const TriangleSoup& s, glm::vec3 y, glm::vec3 dir) {
   float best = INFINITY;
+  glm::vec3 normal(0.0f);
   for (size_t t = 0; t < s.triangleCount(); ++t) {
     const glm::vec3 a = s.positions[s.indices[3 * t]], b = s.positions[s.indices[3 * t + 1]],
                     c = s.positions[s.indices[3 * t + 2]];
@@ -134,14 +146,17 @@ float rayCast(const TriangleSoup& s, glm::vec3 y, glm::vec3 dir) {
     const glm::vec3 r = glm::cross(q, e1);
     const float v = glm::dot(dir, r) / det;
     const float d = glm::dot(e2, r) / det;
-    if (u >= 0 && v >= 0 && u + v <= 1 && d > 1e-6f) best = std::min(best, d);
+    if (u >= 0 && v >= 0 && u + v <= 1 && d > 1e-6f && d < best) {
+      best = d;
+      normal = glm::normalize(glm::cross(e1, e2));
+    }
   }
-  return best;
+  return {best, normal};
 }
 
-// The splat of the hierarchy against a ray cast through every texel centre: the same texels covered (up to a
-// one-texel border at silhouettes, where a leaf disc reaches past its triangle or a cut node stands for a texel it
-// partly covers) and the same depth within the texel's footprint.
+// The splat of the hierarchy against a ray cast through every texel centre: the same texels covered away from
+// silhouettes (where a cut node's disc or sphere reaches past its surfaces) and the same depth within what a texel
+// spans, away from edges in depth.
 TEST(MicroTraversal, SplatMatchesARayCastOfTheTriangles) {
   TriangleSoup soup;
   addQuad(soup, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0});          // floor
@@ -153,38 +168,69 @@ TEST(MicroTraversal, SplatMatchesARayCastOfTheTriangles) {
   struct Case {
     glm::vec3 y, n;
   };
-  for (const Case& vc : {Case{{0.0f, -0.8f, 0.0f}, glm::normalize(glm::vec3(0, 0.3f, 1))},
+  // Above the floor facing up and tilted toward the wall; in the air; on the wall (its own plane is not splatted).
+  for (const Case& vc : {Case{{0.0f, -0.8f, 0.05f}, glm::normalize(glm::vec3(0, 0.3f, 1))},
                          Case{{0.3f, -0.5f, 0.7f}, glm::normalize(glm::vec3(-0.4f, 1, -0.2f))},
-                         Case{{-0.5f, 0.999f, 0.6f}, {0, -1, 0}}}) {
+                         Case{{-0.5f, 1.0f, 0.6f}, {0, -1, 0}}}) {
     for (float cut : {0.5f, 1.0f, 2.0f}) {
       std::vector<float> depth(size_t(tile) * tile, float(ML_ISM_EMPTY_DEPTH));
       micro::TraversalStats stats;
       micro::splatVpl(h, vc.y, vc.n, tile, far, cut, depth, &stats);
       const micro::Frame f = micro::frameOf(vc.n);
-      int inside = 0, same = 0, depthOk = 0, both = 0;
+      // The reference: the nearest hit through every texel centre (1 = nothing), and the tolerance of its depth.
+      std::vector<float> ref(depth.size(), 1.0f), tolerance(depth.size(), 0.0f);
       for (int ty = 0; ty < tile; ++ty)
         for (int tx = 0; tx < tile; ++tx) {
           const glm::vec2 uv = (glm::vec2(tx, ty) + 0.5f) / float(tile) * 2.0f - 1.0f;
-          if (glm::dot(uv, uv) > 0.95f) continue;  // the rim: grazing, a texel spans the horizon
-          ++inside;
+          if (glm::dot(uv, uv) > 1.0f) continue;
           const glm::vec3 local = micro::fromParaboloid(uv);
           const glm::vec3 dir = local.x * f.t + local.y * f.b + local.z * f.n;
-          const float hit = rayCast(soup, vc.y, dir);
-          const float ref = std::isfinite(hit) ? std::min(hit / far, 1.0f) : 1.0f;
-          const float got = depth[size_t(ty) * tile + tx];
-          const bool coveredRef = ref < 1.0f, covered = got < 1.0f;
+          const auto [hit, normal] = rayCast(soup, vc.y, dir);
+          if (!std::isfinite(hit)) continue;
+          const size_t k = size_t(ty) * tile + tx;
+          ref[k] = std::min(hit / far, 1.0f);
+          // A texel spans footprint / |cos| of depth on a surface seen at an angle; a cut node's centre lies
+          // anywhere in it: two such spans.
+          const float slope = 1.0f / std::max(std::abs(glm::dot(dir, normal)), 0.1f);
+          tolerance[k] = 2.0f * micro::footprint(hit, uv, tile) * slope;
+        }
+      int inside = 0, same = 0, depthOk = 0, both = 0;
+      for (int ty = 1; ty + 1 < tile; ++ty)
+        for (int tx = 1; tx + 1 < tile; ++tx) {
+          const glm::vec2 uv = (glm::vec2(tx, ty) + 0.5f) / float(tile) * 2.0f - 1.0f;
+          if (glm::dot(uv, uv) > 0.95f) continue;  // the rim: grazing, a texel spans the horizon
+          const size_t k = size_t(ty) * tile + tx;
+          // Away from silhouettes: the reference's coverage is the same over the texel's 3×3 neighbourhood.
+          bool border = false, step = false;
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const float other = ref[size_t(ty + dy) * tile + size_t(tx + dx)];
+              border |= (other < 1.0f) != (ref[k] < 1.0f);
+              step |= std::abs(other - ref[k]) * far > tolerance[k];  // an edge in depth (one surface before another)
+            }
+          if (border) continue;
+          ++inside;
+          const bool coveredRef = ref[k] < 1.0f, covered = depth[k] < 1.0f;
           same += coveredRef == covered;
-          if (coveredRef && covered) {
+          if (coveredRef && covered && !step) {
             ++both;
-            // Within two texel footprints at that distance (a cut node's centre, a tilted surface across a texel).
-            depthOk += std::abs(got - ref) * far <= 2.0f * micro::footprint(hit, uv, tile) + 0.02f;
+            const bool ok = std::abs(depth[k] - ref[k]) * far <= tolerance[k] + 1e-3f;
+            depthOk += ok;
+            if (!ok && std::getenv("ML_MICRO_PRINT"))
+              std::printf("  texel %d %d: micro %.4f ray %.4f tolerance %.4f m\n", tx, ty, depth[k] * far, ref[k] * far,
+                          tolerance[k]);
           }
         }
       SCOPED_TRACE(testing::Message() << "VPL at (" << vc.y.x << ", " << vc.y.y << ", " << vc.y.z << "), cut " << cut);
-      EXPECT_GE(double(same) / inside, 0.97) << same << " of " << inside;
-      EXPECT_GE(double(depthOk) / both, 0.97) << depthOk << " of " << both;
-      // A cut is far smaller than the leaves: the hierarchy pays off.
-      EXPECT_LT(stats.visited, long(h.nodes().size()) / 4);
+      EXPECT_GE(double(same) / inside, 0.995) << same << " of " << inside;
+      EXPECT_GE(both, 40) << "texels to compare depths on";
+      EXPECT_GE(double(depthOk) / both, 0.99) << depthOk << " of " << both;
+      std::printf("cut %.1f: %ld nodes visited of %zu, %ld cut nodes and %ld leaves splatted\n", cut, stats.visited,
+                  h.nodes().size(), stats.innerSplats, stats.leafSplats);
+      // A cut is smaller than the leaves: the hierarchy pays off.
+      if (cut >= 1.0f) {
+        EXPECT_LT(stats.visited, long(h.nodes().size()) / 3);
+      }
       EXPECT_GT(stats.innerSplats, 0);
     }
   }

@@ -3,10 +3,12 @@
 // after splatting the point hierarchy (engine/README.md, Formulas: micro-rendering). For every node, in the VPL's
 // frame (z = its normal): a sphere wholly below the VPL's surface (c.z < −r) is skipped with its subtree; an inner
 // node whose sphere, at its nearest distance d − r, spans at most `cut` paraboloid texels (2r / footprint) is
-// splatted as one point at its centre (depth = centre distance; none when the centre is not above the surface) and
-// its subtree skipped (each subtree of the frontier is traversed on its own: nodes above it are never cut); a leaf disc is splatted at its centre texel and at every texel of its tile whose centre ray
-// meets the disc (depth = the ray's distance to the disc's plane), within ML_MICRO_MAX_SPLAT_RADIUS texels. Each
-// texel keeps the nearest depth (distance / far). Single precision, as the shader.
+// splatted and its subtree skipped, and so is every leaf reached (each subtree of the frontier is traversed on its
+// own: nodes above it are never cut). A splat writes each texel near the node's centre whose centre ray hits it, at
+// the hit's distance: a leaf's sub-triangle, a flat node's disc (its radius, in its plane), a thicker node's sphere
+// (depth: the ray's closest approach to the centre) — point sampling, as a rasteriser does, so nothing dilates by a
+// texel. Centres within ML_MICRO_MIN_ELEVATION of the VPL's plane are not splatted. Each texel keeps the nearest
+// depth (distance / far). Single precision, as the shader.
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -45,6 +47,21 @@ inline glm::ivec2 texelOf(const glm::vec3& local, int tile) {
   return glm::clamp(glm::ivec2(glm::floor((uv * 0.5f + 0.5f) * float(tile))), glm::ivec2(0), glm::ivec2(tile - 1));
 }
 
+// Möller–Trumbore from the frame's origin (the VPL) along dir: the hit's distance t > 0, or −1.
+inline float rayTriangle(const glm::vec3& dir, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  const glm::vec3 e1 = b - a, e2 = c - a, p = glm::cross(dir, e2);
+  const float det = glm::dot(e1, p);
+  if (!(std::abs(det) > 1e-30f)) return -1.0f;
+  const float inv = 1.0f / det;
+  const glm::vec3 s = -a;
+  const float u = glm::dot(s, p) * inv;
+  if (u < 0.0f || u > 1.0f) return -1.0f;
+  const glm::vec3 q = glm::cross(s, e1);
+  const float v = glm::dot(dir, q) * inv;
+  if (v < 0.0f || u + v > 1.0f) return -1.0f;
+  return glm::dot(e2, q) * inv;
+}
+
 struct TraversalStats {
   long visited = 0, innerSplats = 0, leafSplats = 0, texelsWritten = 0;
   std::function<void(glm::ivec2 texel, float depth, uint32_t node)> onWrite;  // optional: every write
@@ -78,47 +95,60 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
       continue;
     }
     const float dist = glm::length(c);
-    if (node.leaf(i)) {
-      i = node.skip;
-      if (!(c.z > float(ML_MICRO_MIN_ELEVATION) * dist) || !(dist > 0.0f)) continue;
-      if (stats) ++stats->leafSplats;
-      const glm::ivec2 centre = texelOf(c, tile);
-      write(centre, dist / far);
-      const glm::vec2 uv = paraboloid(c / dist);
-      const float rho = r / footprint(dist, uv, tile);
-      if (!(rho > 0.5f)) continue;
-      const int e = std::min(int(std::floor(rho + 0.5f)), ML_MICRO_MAX_SPLAT_RADIUS);
-      const glm::vec3 nl = f.local(node.normal);
-      const float plane = glm::dot(c, nl);
-      for (int dy = -e; dy <= e; ++dy)
-        for (int dx = -e; dx <= e; ++dx) {
-          const glm::ivec2 q = centre + glm::ivec2(dx, dy);
-          if ((dx == 0 && dy == 0) || q.x < 0 || q.y < 0 || q.x >= tile || q.y >= tile) continue;
-          const glm::vec2 quv = (glm::vec2(q) + 0.5f) / float(tile) * 2.0f - 1.0f;
-          if (glm::dot(quv, quv) > 1.0f) continue;
-          const glm::vec3 dir = fromParaboloid(quv);
-          const float denom = glm::dot(dir, nl);
-          if (!(std::abs(denom) > 1e-6f)) continue;
-          const float t = plane / denom;
-          if (!(t > 0.0f)) continue;
-          const glm::vec3 p = dir * t - c;
-          if (glm::dot(p, p) > r * r) continue;
-          write(q, t / far);
-        }
+    const bool leaf = node.leaf(i);
+    bool splat = leaf;
+    if (!leaf && dist > r) splat = 2.0f * r / footprint(dist - r, paraboloid(c / dist), tile) <= cut;
+    if (!splat) {
+      ++i;
       continue;
     }
-    if (dist > r) {
-      const glm::vec2 uv = paraboloid(c / dist);
-      if (2.0f * r / footprint(dist - r, uv, tile) <= cut) {
-        if (c.z > float(ML_MICRO_MIN_ELEVATION) * dist) {
-          if (stats) ++stats->innerSplats;
-          write(texelOf(c, tile), dist / far);
-        }
-        i = node.skip;
-        continue;
-      }
+    i = node.skip;
+    if (!(c.z > float(ML_MICRO_MIN_ELEVATION) * dist) || !(dist > 0.0f)) continue;
+    if (stats) ++(leaf ? stats->leafSplats : stats->innerSplats);
+    // The texels whose centre ray may meet the node: its sphere's radius in texels, with a margin for the map's
+    // distortion across it.
+    const glm::vec2 uvc = paraboloid(c / dist);
+    const glm::vec2 fc = (uvc * 0.5f + 0.5f) * float(tile);  // the centre in texels
+    const float reach = std::min(r / footprint(dist, uvc, tile) * float(ML_MICRO_WINDOW_MARGIN),
+                                 float(ML_MICRO_MAX_SPLAT_RADIUS));
+    // Texels q whose centre q + 0.5 lies within reach of fc on both axes.
+    const glm::ivec2 lo = glm::max(glm::ivec2(glm::ceil(fc - 0.5f - reach)), glm::ivec2(0));
+    const glm::ivec2 hi = glm::min(glm::ivec2(glm::floor(fc - 0.5f + reach)), glm::ivec2(tile - 1));
+    glm::vec3 a(0.0f), b(0.0f), cc(0.0f), nl(0.0f);
+    if (leaf) {
+      const glm::vec4* tri = &h.triangles()[3 * size_t(node.leafIndex)];
+      a = f.local(glm::vec3(tri[0]) - y);
+      b = f.local(glm::vec3(tri[1]) - y);
+      cc = f.local(glm::vec3(tri[2]) - y);
+    } else {
+      nl = f.local(unpackOctahedral(node.normal));
     }
-    ++i;
+    const bool flat = node.thickness <= float(ML_MICRO_FLAT) * r;
+    for (int qy = lo.y; qy <= hi.y; ++qy)
+      for (int qx = lo.x; qx <= hi.x; ++qx) {
+        const glm::ivec2 q(qx, qy);
+        const glm::vec2 quv = (glm::vec2(q) + 0.5f) / float(tile) * 2.0f - 1.0f;
+        if (glm::dot(quv, quv) > 1.0f) continue;
+        const glm::vec3 dir = fromParaboloid(quv);
+        float t = -1.0f;
+        if (leaf) {
+          t = rayTriangle(dir, a, b, cc);
+        } else if (flat) {
+          // The disc of the node's radius in its plane.
+          const float denom = glm::dot(dir, nl);
+          if (std::abs(denom) > 1e-6f) {
+            t = glm::dot(c, nl) / denom;
+            const glm::vec3 p = dir * t - c;
+            if (glm::dot(p, p) > r * r) t = -1.0f;
+          }
+        } else {
+          // The sphere, at the ray's closest approach to its centre.
+          const float along = glm::dot(c, dir);
+          if (glm::dot(c, c) - along * along <= r * r) t = along;
+        }
+        if (t > 0.0f) write(q, t / far);
+      }
+    continue;
   }
   }
 }

@@ -71,16 +71,21 @@ void MicroPass::upload() {
     mNodes = gl::Buffer(sizeof(MicroNode), &none, "micro nodes");
     const uint32_t zero = 0;
     mFrontier = gl::Buffer(sizeof(uint32_t), &zero, "micro frontier");
+    const glm::vec4 corner(0.0f);
+    mTriangles = gl::Buffer(sizeof(corner), &corner, "micro triangles");
     return;
   }
   mNodes = gl::Buffer(nodes.size() * sizeof(MicroNode), nodes.data(), "micro nodes");
   mFrontier = gl::Buffer(frontier.size() * sizeof(uint32_t), frontier.data(), "micro frontier");
+  const std::vector<glm::vec4>& triangles = mHierarchy.triangles();
+  mTriangles = gl::Buffer(triangles.size() * sizeof(glm::vec4), triangles.data(), "micro triangles");
 }
 
 void MicroPass::updatePositions(const TriangleSoup& moved) {
   if (mHierarchy.nodes().empty()) return;
   mHierarchy.refit(moved);
   mNodes.update(0, mHierarchy.nodes().size() * sizeof(MicroNode), mHierarchy.nodes().data());
+  mTriangles.update(0, mHierarchy.triangles().size() * sizeof(glm::vec4), mHierarchy.triangles().data());
 }
 
 void MicroPass::setup(const FrameContext& c) {
@@ -119,6 +124,7 @@ void MicroPass::execute(const FrameContext& c) {
   c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
   mNodes.bindStorage(ML_BINDING_MICRO_NODES);
   mFrontier.bindStorage(ML_BINDING_MICRO_FRONTIER);
+  mTriangles.bindStorage(ML_BINDING_MICRO_TRIANGLES);
   mAtlas.bindSplatBuffer();
   if (roots > 0) {
     mSplat.use();

@@ -1,7 +1,7 @@
 #pragma once
 // micro: micro-rendering [REGSKD10] of every VPL's paraboloid depth map (engine/README.md, The frame as a graph):
-// a point hierarchy over all surfaces (PointHierarchy: leaf discs that cover every triangle, bounding spheres above
-// them) is cut per VPL where a node spans about one texel, and the cut splatted into an atlas with the ism pass's
+// a point hierarchy over all surfaces (PointHierarchy: small sub-triangles that tile every triangle, bounding spheres
+// above them) is cut per VPL where a node spans about one texel, and the cut splatted into an atlas with the ism pass's
 // layout, then pull-push fills what is left; vpl_gather.visibility = micro looks it up with the ism lookup
 // (glsl/common/ism.glsl). Reads vpl_sample.vpls; writes micro.atlas_raw and micro.atlas.
 #include <memory>
@@ -32,7 +32,7 @@ class MicroPass final : public Pass {
   gl::Program mSplat;
   IsmAtlas mAtlas;
   PointHierarchy mHierarchy;
-  gl::Buffer mNodes, mFrontier;
+  gl::Buffer mNodes, mFrontier, mTriangles;
   const Scene* mScene = nullptr;
   float mLeafSize = -1.0f;
   int mRoots = 0, mVpls = 0;

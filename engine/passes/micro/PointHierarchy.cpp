@@ -24,14 +24,10 @@ Corners worldCorners(const TriangleSoup& soup, const MicroLeafSource& s) {
   return r;
 }
 
-// The leaf disc of a sub-triangle: centroid, unit normal, the largest corner distance (the disc holds the triangle).
-// A degenerate sub-triangle (of a moved, collapsed triangle) keeps radius 0 and normal 0: it covers nothing.
-MicroNode leafDisc(const Corners& k) {
+// The leaf sphere of a sub-triangle: its centroid and the largest corner distance.
+MicroNode leafSphere(const Corners& k) {
   MicroNode n;
   n.center = (k.p[0] + k.p[1] + k.p[2]) / 3.0f;
-  const glm::vec3 cr = glm::cross(k.p[1] - k.p[0], k.p[2] - k.p[0]);
-  const float len = glm::length(cr);
-  n.normal = len > 0.0f && std::isfinite(len) ? cr / len : glm::vec3(0.0f);
   for (int i = 0; i < 3; ++i) n.radius = std::max(n.radius, glm::length(k.p[i] - n.center));
   return n;
 }
@@ -106,7 +102,7 @@ PointHierarchy PointHierarchy::build(const TriangleSoup& soup, float leafSize, i
   if (sources.empty()) return h;
 
   std::vector<MicroNode> leaves(sources.size());
-  for (size_t k = 0; k < sources.size(); ++k) leaves[k] = leafDisc(worldCorners(soup, sources[k]));
+  for (size_t k = 0; k < sources.size(); ++k) leaves[k] = leafSphere(worldCorners(soup, sources[k]));
 
   // Depth-first build by median splits of the leaf centres along the widest axis of their bounds.
   std::vector<uint32_t> order(sources.size());
@@ -134,7 +130,10 @@ PointHierarchy PointHierarchy::build(const TriangleSoup& soup, float leafSize, i
         const uint32_t k = order[f.begin];
         MicroNode leaf = leaves[k];
         leaf.skip = f.node + 1;
+        leaf.leafIndex = uint32_t(h.mSources.size());
         h.mNodes[f.node] = leaf;
+        const Corners corners = worldCorners(soup, sources[k]);
+        for (const glm::vec3& p : corners.p) h.mTriangles.emplace_back(p, 0.0f);
         h.mSources.push_back(sources[k]);
         h.mLeafNode.push_back(f.node);
         stack.pop_back();
@@ -172,32 +171,81 @@ PointHierarchy PointHierarchy::build(const TriangleSoup& soup, float leafSize, i
     coveredUntil = h.mNodes[r].skip;
   }
   h.mFrontier = std::move(frontier);
-  h.fitSpheres();
+  h.fitBounds();
   return h;
 }
 
-void PointHierarchy::fitSpheres() {
+uint32_t packOctahedral(const glm::vec3& v) {
+  const float l1 = std::abs(v.x) + std::abs(v.y) + std::abs(v.z);
+  glm::vec2 e = l1 > 0.0f && std::isfinite(l1) ? glm::vec2(v.x, v.y) / l1 : glm::vec2(0.0f);
+  if (l1 > 0.0f && v.z < 0.0f)
+    e = (1.0f - glm::abs(glm::vec2(e.y, e.x))) * glm::vec2(e.x >= 0.0f ? 1.0f : -1.0f, e.y >= 0.0f ? 1.0f : -1.0f);
+  auto snorm = [](float f) { return uint32_t(uint16_t(int16_t(std::round(std::clamp(f, -1.0f, 1.0f) * 32767.0f)))); };
+  return snorm(e.x) | (snorm(e.y) << 16);
+}
+
+glm::vec3 unpackOctahedral(uint32_t bits) {
+  auto snorm = [](uint32_t u) { return std::clamp(float(int16_t(uint16_t(u & 0xFFFFu))) / 32767.0f, -1.0f, 1.0f); };
+  const glm::vec2 e(snorm(bits), snorm(bits >> 16));
+  glm::vec3 v(e.x, e.y, 1.0f - std::abs(e.x) - std::abs(e.y));
+  const float t = std::max(-v.z, 0.0f);
+  v.x += v.x >= 0.0f ? -t : t;
+  v.y += v.y >= 0.0f ? -t : t;
+  return glm::normalize(v);
+}
+
+void PointHierarchy::fitBounds() {
+  // Area vectors (Σ of the sub-triangles' cross / 2), so the mean normal weighs surfaces by their area.
+  std::vector<glm::vec3> area(mNodes.size(), glm::vec3(0.0f));
   // Children follow their parent in depth-first order: walking backwards fits every child before its parent.
   for (size_t i = mNodes.size(); i-- > 0;) {
     MicroNode& n = mNodes[i];
-    if (n.leaf(uint32_t(i))) continue;
+    if (n.leaf(uint32_t(i))) {
+      const glm::vec3 a(mTriangles[3 * size_t(n.leafIndex)]), b(mTriangles[3 * size_t(n.leafIndex) + 1]),
+          c(mTriangles[3 * size_t(n.leafIndex) + 2]);
+      area[i] = 0.5f * glm::cross(b - a, c - a);
+      n.normal = packOctahedral(area[i]);
+      // The slab as the GPU decodes it: the triangle's corners against the unpacked normal.
+      const glm::vec3 nu = unpackOctahedral(n.normal);
+      n.thickness = 0.0f;
+      for (const glm::vec3& p : {a, b, c}) n.thickness = std::max(n.thickness, std::abs(glm::dot(p - n.center, nu)));
+      if (!std::isfinite(n.thickness)) n.thickness = n.radius;
+      continue;
+    }
     const MicroNode& left = mNodes[i + 1];
     const MicroNode& right = mNodes[left.skip];
     const uint32_t skip = n.skip;
     enclose(left, right, n);
-    n.normal = glm::vec3(0.0f);
+    n.leafIndex = kMicroInner;
     n.skip = skip;
+    area[i] = area[i + 1] + area[left.skip];
+    n.normal = packOctahedral(area[i]);
+    const glm::vec3 nu = unpackOctahedral(n.normal);
+    // Each child's slab (a cylinder of its radius and thickness about its own plane) projected on this normal.
+    n.thickness = 0.0f;
+    for (const MicroNode* child : {&left, &right}) {
+      const glm::vec3 nc = unpackOctahedral(child->normal);
+      const float cosine = std::min(std::abs(glm::dot(nc, nu)), 1.0f);
+      const float sine = std::sqrt(std::max(0.0f, 1.0f - cosine * cosine));
+      const float extent = std::abs(glm::dot(child->center - n.center, nu)) + child->thickness * cosine +
+                           child->radius * sine;
+      n.thickness = std::max(n.thickness, extent);
+    }
+    n.thickness = std::min(n.thickness * 1.0001f + 1e-7f, n.radius);
   }
 }
 
 void PointHierarchy::refit(const TriangleSoup& moved) {
   for (size_t k = 0; k < mSources.size(); ++k) {
     const uint32_t index = mLeafNode[k];
-    MicroNode leaf = leafDisc(worldCorners(moved, mSources[k]));
+    const Corners corners = worldCorners(moved, mSources[k]);
+    MicroNode leaf = leafSphere(corners);
     leaf.skip = index + 1;
+    leaf.leafIndex = uint32_t(k);
     mNodes[index] = leaf;
+    for (int c = 0; c < 3; ++c) mTriangles[3 * k + size_t(c)] = glm::vec4(corners.p[c], 0.0f);
   }
-  fitSpheres();
+  fitBounds();
 }
 
 }  // namespace ml

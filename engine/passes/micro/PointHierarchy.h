@@ -1,8 +1,7 @@
 #pragma once
 // The point hierarchy of micro-rendering [REGSKD10] (engine/README.md, Formulas): every triangle cut into
-// sub-triangles no longer than `leafSize` metres a side, each a leaf disc (its centroid, the triangle's normal, the
-// radius of the smallest disc about the centroid holding its three corners, so the discs cover every surface without
-// holes); a binary tree over the leaves by median splits along the widest axis, each inner node a bounding sphere
+// sub-triangles no longer than `leafSize` metres a side, each a leaf (its corners, and a sphere about its centroid
+// holding them, so the leaves cover every surface without holes or overlap); a binary tree over the leaves by median splits along the widest axis, each inner node a bounding sphere
 // of its children; stored depth first, so a node's first child is the next node and `skip` is the node after its
 // subtree (a leaf: skip = its index + 1). Leaves remember (triangle, sub-triangle corners in barycentrics), so
 // refit() follows moving geometry without rebuilding the tree. `frontier` lists subtree roots of about equal size
@@ -16,13 +15,25 @@
 
 namespace ml {
 
+inline constexpr uint32_t kMicroInner = 0xFFFFFFFFu;  // MicroNode::leafIndex of an inner node (ML_MICRO_INNER)
+
+// A node bounds its surfaces twice: a sphere (centre, radius) and a slab about the centre's plane with the
+// surfaces' area-weighted mean normal, |(x − centre) · normal| <= thickness for every x in them (a flat cluster has
+// thickness 0: splatted as the disc of the sphere's radius in that plane).
 struct MicroNode {
   glm::vec3 center{0.0f};
-  float radius = 0.0f;    // bounding sphere (inner) or disc radius (leaf)
-  glm::vec3 normal{0.0f}; // leaf: the disc's unit normal; inner: zero
-  uint32_t skip = 0;      // index of the node after this subtree
+  float radius = 0.0f;               // bounding sphere: of the children (inner), of the sub-triangle (leaf)
+  uint32_t leafIndex = kMicroInner;  // leaf: its sub-triangle in triangles()
+  uint32_t normal = 0;               // unit mean normal, octahedral, two snorm16 (packOctahedral)
+  float thickness = 0.0f;            // half-thickness of the slab (m)
+  uint32_t skip = 0;                 // index of the node after this subtree
   bool leaf(uint32_t index) const { return skip == index + 1; }
 };
+
+// Unit vector <-> octahedral map in two snorm16 (GLSL packSnorm2x16 / unpackSnorm2x16 bit for bit); the zero vector
+// packs to (0, 0, 1).
+uint32_t packOctahedral(const glm::vec3& n);
+glm::vec3 unpackOctahedral(uint32_t bits);
 
 // Where a leaf came from: triangle and its sub-triangle's corners as barycentric (u, v) of the triangle.
 struct MicroLeafSource {
@@ -30,8 +41,8 @@ struct MicroLeafSource {
   glm::vec2 corners[3];
 };
 
-// Most leaves a hierarchy holds: above this the leaf size grows until it fits (32 bytes of GPU node each, two nodes
-// a leaf).
+// Most leaves a hierarchy holds: above this the leaf size grows until it fits (GPU memory: two 32-byte nodes and a
+// 48-byte triangle a leaf, 448 MB at the cap).
 inline constexpr size_t kMaxMicroLeaves = size_t(1) << 22;
 
 class PointHierarchy {
@@ -45,15 +56,18 @@ class PointHierarchy {
   const std::vector<MicroNode>& nodes() const { return mNodes; }
   const std::vector<uint32_t>& frontier() const { return mFrontier; }
   const std::vector<MicroLeafSource>& sources() const { return mSources; }  // in leaf order (depth first)
+  // Leaf j's sub-triangle: corners 3j..3j+2 (w = 0), in leaf order; the GPU's triangle buffer.
+  const std::vector<glm::vec4>& triangles() const { return mTriangles; }
   size_t leafCount() const { return mSources.size(); }
   float leafSize() const { return mLeafSize; }  // as used (≥ the one asked)
 
  private:
-  void fitSpheres();
+  void fitBounds();
   std::vector<MicroNode> mNodes;
   std::vector<uint32_t> mFrontier;
   std::vector<MicroLeafSource> mSources;
   std::vector<uint32_t> mLeafNode;   // node index of leaf k
+  std::vector<glm::vec4> mTriangles;
   float mLeafSize = 0.0f;
 };
 

@@ -2,9 +2,9 @@
 // Micro-rendering [REGSKD10], the cut traversal: invocation (r, vpl) walks subtree root r of the point hierarchy
 // (shared/Micro.h, depth first with skip indices, so no stack) from the VPL and splats into the VPL's paraboloid
 // tile by atomicMin on the depth's float bits, as ism's compute splat: a sphere wholly below the VPL's surface is
-// skipped with its subtree; an inner node spanning at most uCut texels at its nearest distance is one point at its
-// centre; a leaf disc covers its centre texel and every texel whose centre ray meets it (depth along that ray).
-// CPU twin: engine/passes/micro/MicroMath.h.
+// skipped with its subtree; an inner node spanning at most uCut texels at its nearest distance, or a leaf, is
+// splatted: each texel near its centre whose centre ray hits it (a leaf's sub-triangle, a flat node's disc, a thick
+// node's sphere) keeps the hit's distance. CPU twin: engine/passes/micro/MicroMath.h.
 #include "common/ism.glsl"
 #include "common/vpls.glsl"
 #include "shared/Micro.h"
@@ -12,6 +12,7 @@
 layout(local_size_x = ML_MICRO_GROUP) in;
 layout(std430, binding = ML_BINDING_MICRO_NODES) readonly buffer MicroNodes { MicroNodeGpu uNodes[]; };
 layout(std430, binding = ML_BINDING_MICRO_FRONTIER) readonly buffer MicroFrontier { uint uFrontier[]; };
+layout(std430, binding = ML_BINDING_MICRO_TRIANGLES) readonly buffer MicroTriangles { vec4 uTriangles[]; };
 layout(std430, binding = ML_BINDING_ISM_DEPTH_BITS) buffer IsmDepthBits { uint uDepthBits[]; };
 
 uniform int uRoots;       // subtree roots in uFrontier
@@ -21,35 +22,77 @@ uniform int uAtlasWidth;  // texels
 uniform float uFar;       // m
 uniform float uCut;       // largest projected size (texels) of an inner node splatted as one point
 
-ivec2 gOrigin;
-
-void splat(ivec2 q, float depth) {
-  atomicMin(uDepthBits[(gOrigin.y + q.y) * uAtlasWidth + gOrigin.x + q.x],
+void splat(ivec2 origin, ivec2 q, float depth) {
+  atomicMin(uDepthBits[(origin.y + q.y) * uAtlasWidth + origin.x + q.x],
             floatBitsToUint(min(depth, float(ML_ISM_EMPTY_DEPTH))));
 }
 
-void splatDisc(vec3 c, float dist, float r, vec3 nl) {
-  ivec2 centre = ismTexel(c, uTile);
-  splat(centre, dist / uFar);
-  vec2 uv = paraboloidFromDirection(c / dist);
-  float rho = r / ismTexelFootprint(dist, uv, uTile);
-  if (!(rho > 0.5)) return;
-  int e = min(int(floor(rho + 0.5)), ML_MICRO_MAX_SPLAT_RADIUS);
-  float plane = dot(c, nl);
-  for (int dy = -e; dy <= e; ++dy)
-    for (int dx = -e; dx <= e; ++dx) {
-      ivec2 q = centre + ivec2(dx, dy);
-      if ((dx == 0 && dy == 0) || q.x < 0 || q.y < 0 || q.x >= uTile || q.y >= uTile) continue;
+// Möller–Trumbore from the VPL (the frame's origin) along dir: the hit's distance t > 0, or −1.
+float rayTriangle(vec3 dir, vec3 a, vec3 b, vec3 c) {
+  vec3 e1 = b - a, e2 = c - a, p = cross(dir, e2);
+  float det = dot(e1, p);
+  if (!(abs(det) > 1e-30)) return -1.0;
+  float inv = 1.0 / det;
+  vec3 s = -a;
+  float u = dot(s, p) * inv;
+  if (u < 0.0 || u > 1.0) return -1.0;
+  vec3 q = cross(s, e1);
+  float v = dot(dir, q) * inv;
+  if (v < 0.0 || u + v > 1.0) return -1.0;
+  return dot(e2, q) * inv;
+}
+
+vec3 unpackOctahedral(uint bits) {
+  vec2 e = unpackSnorm2x16(bits);
+  vec3 v = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+  float t = max(-v.z, 0.0);
+  v.x += v.x >= 0.0 ? -t : t;
+  v.y += v.y >= 0.0 ? -t : t;
+  return normalize(v);
+}
+
+// Every texel near the node's centre whose centre ray hits it: a leaf's sub-triangle, a flat node's disc, a thicker
+// node's sphere (at the ray's closest approach to its centre).
+void splatNode(ivec2 origin, vec3 c, float dist, MicroNodeGpu node, bool leaf, vec3 y, vec3 t, vec3 b, vec3 n) {
+  float r = node.sphere.w;
+  vec2 uvc = paraboloidFromDirection(c / dist);
+  vec2 fc = (uvc * 0.5 + 0.5) * float(uTile);  // the centre in texels
+  float reach = min(r / ismTexelFootprint(dist, uvc, uTile) * float(ML_MICRO_WINDOW_MARGIN),
+                    float(ML_MICRO_MAX_SPLAT_RADIUS));
+  // Texels q whose centre q + 0.5 lies within reach of fc on both axes.
+  ivec2 lo = max(ivec2(ceil(fc - 0.5 - reach)), ivec2(0));
+  ivec2 hi = min(ivec2(floor(fc - 0.5 + reach)), ivec2(uTile - 1));
+  vec3 p0 = vec3(0.0), p1 = vec3(0.0), p2 = vec3(0.0), nl = vec3(0.0);
+  if (leaf) {
+    uint k = node.links.x;
+    p0 = toFrame(uTriangles[3u * k].xyz - y, t, b, n);
+    p1 = toFrame(uTriangles[3u * k + 1u].xyz - y, t, b, n);
+    p2 = toFrame(uTriangles[3u * k + 2u].xyz - y, t, b, n);
+  } else {
+    nl = toFrame(unpackOctahedral(node.links.y), t, b, n);
+  }
+  bool isFlat = uintBitsToFloat(node.links.z) <= float(ML_MICRO_FLAT) * r;
+  for (int qy = lo.y; qy <= hi.y; ++qy)
+    for (int qx = lo.x; qx <= hi.x; ++qx) {
+      ivec2 q = ivec2(qx, qy);
       vec2 quv = (vec2(q) + 0.5) / float(uTile) * 2.0 - 1.0;
       if (dot(quv, quv) > 1.0) continue;
       vec3 dir = directionFromParaboloid(quv);
-      float denom = dot(dir, nl);
-      if (!(abs(denom) > 1e-6)) continue;
-      float t = plane / denom;
-      if (!(t > 0.0)) continue;
-      vec3 p = dir * t - c;
-      if (dot(p, p) > r * r) continue;
-      splat(q, t / uFar);
+      float h = -1.0;
+      if (leaf) {
+        h = rayTriangle(dir, p0, p1, p2);
+      } else if (isFlat) {
+        float denom = dot(dir, nl);
+        if (abs(denom) > 1e-6) {
+          h = dot(c, nl) / denom;
+          vec3 p = dir * h - c;
+          if (dot(p, p) > r * r) h = -1.0;
+        }
+      } else {
+        float along = dot(c, dir);
+        if (dot(c, c) - along * along <= r * r) h = along;
+      }
+      if (h > 0.0) splat(origin, q, h / uFar);
     }
 }
 
@@ -61,12 +104,12 @@ void main() {
   if (vpl.positionBounce.w == 0.0) return;
   vec3 y = vpl.positionBounce.xyz, n = vpl.normal.xyz, t, b;
   orthonormalFrame(n, t, b);
-  gOrigin = ismTileOrigin(vplIndex, uColumns, uTile);
+  ivec2 origin = ismTileOrigin(vplIndex, uColumns, uTile);
   uint i = uFrontier[root];
-  uint end = floatBitsToUint(uNodes[i].normalSkip.w);
+  uint end = uNodes[i].links.w;
   while (i < end) {
     MicroNodeGpu node = uNodes[i];
-    uint skip = floatBitsToUint(node.normalSkip.w);
+    uint skip = node.links.w;
     vec3 c = toFrame(node.sphere.xyz - y, t, b, n);
     float r = node.sphere.w;
     if (c.z < -r) {
@@ -74,19 +117,14 @@ void main() {
       continue;
     }
     float dist = length(c);
-    if (skip == i + 1u) {
-      if (c.z > ML_MICRO_MIN_ELEVATION * dist && dist > 0.0) splatDisc(c, dist, r, toFrame(node.normalSkip.xyz, t, b, n));
-      i = skip;
+    bool leaf = skip == i + 1u;
+    bool cut = leaf;
+    if (!leaf && dist > r) cut = 2.0 * r / ismTexelFootprint(dist - r, paraboloidFromDirection(c / dist), uTile) <= uCut;
+    if (!cut) {
+      i += 1u;
       continue;
     }
-    if (dist > r) {
-      vec2 uv = paraboloidFromDirection(c / dist);
-      if (2.0 * r / ismTexelFootprint(dist - r, uv, uTile) <= uCut) {
-        if (c.z > ML_MICRO_MIN_ELEVATION * dist) splat(ismTexel(c, uTile), dist / uFar);
-        i = skip;
-        continue;
-      }
-    }
-    i += 1u;
+    i = skip;
+    if (c.z > ML_MICRO_MIN_ELEVATION * dist && dist > 0.0) splatNode(origin, c, dist, node, leaf, y, t, b, n);
   }
 }
