@@ -46,6 +46,7 @@ TIMEOUT_S = 600
 # value is used (one setting at a time would otherwise leave e.g. every ism.* setting unread under exact visibility).
 ENABLED_BY = {
     "ism.": ["vpl_gather.visibility=ism"],
+    "micro.": ["vpl_gather.visibility=micro"],
     "epipolar.": ["media.integrator=epipolar"],
     "media.vpl_transmittance_tile": ["media.vpl_transmittance=atlas"],
     "media.shadow_step": ["media.transmittance=raymarch"],
@@ -58,7 +59,7 @@ ENABLED_BY = {
 MEMORY_SIZED = {"render.size", "light_shadow.resolution", "rsm.resolution", "avsm.resolution",
                 "shadow_exact.resolution", "vpl_sample.count", "ism.tile_size", "media.max_resolution",
                 "vpl_sample.bounce_resolution", "media.vpl_transmittance_tile", "ism.points_per_map",
-                "vpl_sample.bounce_points"}
+                "vpl_sample.bounce_points", "micro.tile_size"}
 
 
 def setting_values(spec):

@@ -347,6 +347,35 @@ TEST_F(IsmPassGpu, IsmVisibilityAgreesWithExactVisibilityOnCornellDense) {
   EXPECT_NEAR(a.energyRatio, 1.0, 0.1);
 }
 
+// Micro-rendering (the micro pass) through the same lookup: its maps hold every surface, point-sampled, so it agrees
+// with the exact maps far more often than the ISM's points do, at the same 32² tiles.
+TEST_F(IsmPassGpu, MicroVisibilityAgreesWithExactVisibilityBetterThanIsm) {
+  struct Case {
+    const char* scene;
+    glm::ivec2 size;
+    int vpls;
+    double minAgreement, minGain, energyTolerance;
+  };
+  // Measured (2026-12-22, llvmpipe): cornell_spot 94.5 % (ISM 91.1 %), energy 0.988; cornell_dense 86.0 % (ISM
+  // 73.9 %), energy 0.946. The rest is resolution: 32² paraboloid texels are about twice as wide as the exact maps'
+  // hemicube texels, and the dense scene's pebbles are smaller than a texel (micro at 128² against exact at 128²:
+  // 99.1 % on cornell_spot, 91.4 % on cornell_dense).
+  for (const Case& c : {Case{"cornell_spot.json", {40, 40}, 256, 0.94, 0.025, 0.02},
+                        Case{"cornell_dense.json", {32, 32}, 64, 0.84, 0.10, 0.08}}) {
+    const Scene scene = loadSceneFile(shippedScene(c.scene));
+    const Agreement m = ismAgreement(scene, c.size, c.vpls, {"vpl_gather.visibility=micro"});
+    const Agreement i = ismAgreement(scene, c.size, c.vpls, {});
+    const double fm = double(m.same) / double(m.lookups), fi = double(i.same) / double(i.lookups);
+    std::printf("%s, %d VPLs: micro = exact visibility in %.2f %% of %ld lookups (false shadow %.2f %%, leak %.2f %%; "
+                "ISM %.2f %%); indirect energy micro / exact %.4f\n",
+                c.scene, c.vpls, 100.0 * fm, m.lookups, 100.0 * double(m.falseShadow) / double(m.lookups),
+                100.0 * double(m.leak) / double(m.lookups), 100.0 * fi, m.energyRatio);
+    EXPECT_GT(fm, c.minAgreement) << c.scene;
+    EXPECT_GT(fm - fi, c.minGain) << c.scene;
+    EXPECT_NEAR(m.energyRatio, 1.0, c.energyTolerance) << c.scene;
+  }
+}
+
 }  // namespace
 }  // namespace ml::gputest
 

@@ -34,12 +34,13 @@ TEST_F(MicroPassGpu, RawAtlasMatchesTheCpuTraversal) {
     const PointHierarchy h = PointHierarchy::build(TriangleSoup::fromScene(scene),
                                                    float(s.getFloat("micro.leaf_size")) * diameter, 96);
     long same = 0, total = 0, covered = 0, used = 0;
+    micro::TraversalStats stats;
     for (int v = 0; v < count; ++v) {
       if (vpls[size_t(v)].positionBounce.w == 0.0f) continue;
       ++used;
       std::vector<float> cpu(size_t(tile) * tile, float(ML_ISM_EMPTY_DEPTH));
       micro::splatVpl(h, glm::vec3(vpls[size_t(v)].positionBounce), glm::vec3(vpls[size_t(v)].normal), tile, diameter,
-                      float(s.getFloat("micro.cut")), cpu);
+                      float(s.getFloat("micro.cut")), cpu, &stats);
       const glm::ivec2 o = layout->origin(v);
       for (int y = 0; y < tile; ++y)
         for (int x = 0; x < tile; ++x) {
@@ -49,8 +50,10 @@ TEST_F(MicroPassGpu, RawAtlasMatchesTheCpuTraversal) {
           same += std::abs(g - c) <= 1e-5f;
         }
     }
-    std::printf("%s: micro raw atlas, %ld of %ld texels as on the CPU (%ld covered, %ld VPLs)\n", name.c_str(), same,
-                total, covered, used);
+    std::printf("%s: micro raw atlas, %ld of %ld texels as on the CPU (%ld covered, %ld VPLs; per VPL %ld nodes of %zu "
+                "visited, %ld cut nodes and %ld leaves splatted, %ld texels written)\n",
+                name.c_str(), same, total, covered, used, stats.visited / used, h.nodes().size(),
+                stats.innerSplats / used, stats.leafSplats / used, stats.texelsWritten / used);
     EXPECT_GT(used, count / 2);
     EXPECT_GT(covered, total / 3);
     // A cut decision on a float border may go either way and change a texel or two.

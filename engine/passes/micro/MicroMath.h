@@ -95,6 +95,17 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
       continue;
     }
     const float dist = glm::length(c);
+    // A node in the VPL's own plane: if no point of its slab rises above ML_MICRO_MIN_ELEVATION (a lower bound over
+    // its distances), none of its leaves would be splatted: skipped with its subtree (the VPL's own surface, seen
+    // edge-on at the rim, would otherwise be refined as finely as anything).
+    if (c.z < r && dist > r) {
+      const float cosine = std::min(std::abs(f.local(unpackOctahedral(node.normal)).z), 1.0f);
+      const float rise = c.z + node.radius * std::sqrt(std::max(0.0f, 1.0f - cosine * cosine)) + node.thickness * cosine;
+      if (rise <= float(ML_MICRO_MIN_ELEVATION) * (dist - r)) {
+        i = node.skip;
+        continue;
+      }
+    }
     const bool leaf = node.leaf(i);
     bool splat = leaf;
     if (!leaf && dist > r) splat = 2.0f * r / footprint(dist - r, paraboloid(c / dist), tile) <= cut;

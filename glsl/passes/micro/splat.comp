@@ -117,6 +117,15 @@ void main() {
       continue;
     }
     float dist = length(c);
+    // In the VPL's own plane (no point of the slab above ML_MICRO_MIN_ELEVATION): none of its leaves would splat.
+    if (c.z < r && dist > r) {
+      float cosine = min(abs(dot(unpackOctahedral(node.links.y), n)), 1.0);
+      float rise = c.z + r * sqrt(max(0.0, 1.0 - cosine * cosine)) + uintBitsToFloat(node.links.z) * cosine;
+      if (rise <= ML_MICRO_MIN_ELEVATION * (dist - r)) {
+        i = skip;
+        continue;
+      }
+    }
     bool leaf = skip == i + 1u;
     bool cut = leaf;
     if (!leaf && dist > r) cut = 2.0 * r / ismTexelFootprint(dist - r, paraboloidFromDirection(c / dist), uTile) <= uCut;
