@@ -47,6 +47,8 @@ ml_add_venv_test(cli.BenchSsbcQuick cli 60 ${CMAKE_SOURCE_DIR}/scripts/bench_ssb
 # changed the image.
 ml_add_venv_test(cli.BenchGatherQuick cli 120 ${CMAKE_SOURCE_DIR}/scripts/bench_gather.py --quick
                  --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/gather-quick)
+ml_add_venv_test(cli.BenchMicroQuick cli 120 ${CMAKE_SOURCE_DIR}/scripts/bench_micro.py --quick
+                 --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/micro-quick)
 
 # The Python tooling package scripts/mltools (size parser, tables, exit codes, the pass order from `manylights passes`,
 # the venv bootstrap of every script): standard library only, no venv, no renderer.

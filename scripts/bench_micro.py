@@ -1,0 +1,194 @@
+#!/usr/bin/env python3
+"""Micro-rendered shadow maps against imperfect and exact ones: cost and agreement, measured in one run.
+
+    build/venv/bin/python scripts/bench_micro.py -o DIR [--exe build/app/manylights] [--gpu-tests BIN] [--quick]
+
+On scenes/cornell_spot.json (36 triangles; 1024 VPLs) and scenes/cornell_dense.json (517k triangles; 256 VPLs: its
+exact maps take ~50 s a frame on llvmpipe), one `manylights capture` per scene renders from the same VPLs:
+
+  * `exact`: vpl_gather.visibility = exact (shadow_exact: a 5-face hemicube of 32² per VPL from the real triangles);
+  * `ism`: the imperfect shadow maps at their defaults (4096 points per 32² map, pull-push);
+  * `micro`, `micro_cut2`, `micro_tile64_cut2`: micro-rendering (the micro pass) at its defaults (32² maps, cut at
+    one texel), cut at two texels, and 64² maps cut at two texels.
+
+Reported per configuration: the median GPU time of the pass that makes the maps (shadow_exact, ism or micro), its
+ratio to the ISM's and the exact maps' time over it; the error of its `indirect` layer against the exact one (same
+VPLs, so only visibility differs): relMSE, mean FLIP (LDR) of the indirect layer exposed to its 99th percentile,
+energy ratio. With the GPU test binary (default build/tests/ml_gpu_tests; skipped when absent, or with --quick) also
+the agreement per lookup: the fraction of the gather's (pixel, VPL) lookups where the maps and the exact maps agree
+on lit (V ≥ 0.5) or shadowed, on 40×40 pixels × 256 VPLs (cornell_spot) and 32×32 × 64 (cornell_dense), from its
+tuning test IsmPassGpu.DISABLED_SettingsSweep, and against exact maps of 128² as well (the resolution's share).
+
+One bounce (vpl_sample.bounces = 1: further-bounce RSMs rasterise the whole scene per source and would dominate the
+dense scene); 64×64 images (the maps' cost does not depend on the image). Times are medians of GL timer queries; on
+llvmpipe read the ratios, each measured within one capture (one process). DIR gets bench_micro.md (also printed),
+bench_micro.csv and captures/. Exit status: 0 success, 1 runtime failure, 2 bad input.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from mltools.bootstrap import require
+require(__name__, "numpy", "OpenEXR", "flip_evaluator")
+
+import numpy as np  # noqa: E402
+
+import metrics  # noqa: E402
+from mltools import DEFAULT_EXE, ROOT  # noqa: E402
+from mltools.errors import Failure, guarded  # noqa: E402
+from mltools.folders import replace_folder  # noqa: E402
+from mltools.runner import capture_layer as exr_layer, check_exe, run_capture  # noqa: E402
+from mltools.tables import fmt as table_fmt, markdown_table, write_csv  # noqa: E402
+
+SCENES = {"cornell_spot": ROOT / "scenes" / "cornell_spot.json", "cornell_dense": ROOT / "scenes" / "cornell_dense.json"}
+CONFIGS = [
+    ("exact", {"vpl_gather.visibility": "exact"}),
+    ("ism", {"vpl_gather.visibility": "ism"}),
+    ("micro", {"vpl_gather.visibility": "micro"}),
+    ("micro_cut2", {"vpl_gather.visibility": "micro", "micro.cut": 2}),
+    ("micro_tile64_cut2", {"vpl_gather.visibility": "micro", "micro.tile_size": 64, "micro.cut": 2}),
+]
+PASS = {"exact": "shadow_exact", "ism": "ism"}
+FULL = {"size": (64, 64), "counts": {"cornell_spot": 1024, "cornell_dense": 256}, "warmup": 1, "frames": 2}
+QUICK = {"size": (16, 16), "counts": {"cornell_spot": 32, "cornell_dense": 8}, "warmup": 0, "frames": 1}
+# Agreement runs of the GPU tests' sweep: (scene, VPLs, label, sweep items).
+AGREEMENT = [
+    ("cornell_spot.json", 256, "ism", "ism.pull_push=true"),
+    ("cornell_spot.json", 256, "micro", "vpl_gather.visibility=micro"),
+    ("cornell_spot.json", 256, "micro_cut2", "vpl_gather.visibility=micro,micro.cut=2"),
+    ("cornell_spot.json", 256, "micro_tile64_cut2", "vpl_gather.visibility=micro,micro.tile_size=64,micro.cut=2"),
+    ("cornell_spot.json", 256, "ism vs exact 128²", "ism.pull_push=true,exact:shadow_exact.resolution=128"),
+    ("cornell_spot.json", 256, "micro_tile128 vs exact 128²",
+     "vpl_gather.visibility=micro,micro.tile_size=128,exact:shadow_exact.resolution=128"),
+    ("cornell_dense.json", 64, "ism", "ism.pull_push=true"),
+    ("cornell_dense.json", 64, "micro", "vpl_gather.visibility=micro"),
+    ("cornell_dense.json", 64, "micro_tile64_cut2", "vpl_gather.visibility=micro,micro.tile_size=64,micro.cut=2"),
+    ("cornell_dense.json", 64, "micro_tile128 vs exact 128²",
+     "vpl_gather.visibility=micro,micro.tile_size=128,exact:shadow_exact.resolution=128"),
+]
+
+
+def fmt(v, digits=3):
+    return table_fmt(v, digits, "g")
+
+
+def errors(folder: Path, frame: dict, ref_folder: Path, ref: dict) -> dict:
+    ti, ri = exr_layer(folder, frame, "indirect")[..., :3], exr_layer(ref_folder, ref, "indirect")[..., :3]
+    scale = 1.0 / max(float(np.percentile(ri, 99)), 1e-12)
+    flip, _ = metrics.flip_eval(ti * scale, ri * scale, hdr=False)
+    return {"relmse": metrics.relmse(ti, ri), "flip_indirect": flip, "energy_ratio": metrics.energy_ratio(ti, ri)}
+
+
+def agreement(binary: Path) -> list[dict]:
+    """One run of the GPU tests' sweep per scene and VPL count; the printed agreement of each item."""
+    rows = []
+    groups: dict[tuple[str, int], list[tuple[str, str]]] = {}
+    for scene, vpls, label, item in AGREEMENT:
+        groups.setdefault((scene, vpls), []).append((label, item))
+    for (scene, vpls), items in groups.items():
+        env = dict(os.environ, ML_ISM_SCENE=scene, ML_ISM_VPLS=str(vpls), ML_ISM_SWEEP=";".join(i for _, i in items))
+        t0 = time.monotonic()
+        p = subprocess.run([str(binary), "--gtest_also_run_disabled_tests", "--gtest_filter=IsmPassGpu.DISABLED_SettingsSweep"],
+                           env=env, capture_output=True, text=True)
+        if p.returncode != 0:
+            raise Failure(f"{binary}: the agreement sweep failed (exit {p.returncode}):\n{p.stdout[-2000:]}{p.stderr[-2000:]}")
+        print(f"  (agreement on {scene}: {time.monotonic() - t0:.0f} s wall)", file=sys.stderr)
+        found = {}
+        for line in p.stdout.splitlines():
+            m = re.match(r"(.*): agreement ([\d.]+) % \(false shadow ([\d.]+) %, leak ([\d.]+) %\) energy ([\d.]+)", line)
+            if m:
+                found[m.group(1)] = m
+        for label, item in items:
+            m = found.get(item)
+            if not m:
+                raise Failure(f"{binary}: no agreement line for {item!r}")
+            rows.append({"scene": scene.removesuffix(".json"), "vpls": vpls, "config": label,
+                         "agreement": float(m.group(2)) / 100, "false_shadow": float(m.group(3)) / 100,
+                         "leak": float(m.group(4)) / 100})
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="micro-rendered vs imperfect vs exact shadow maps: cost and agreement")
+    ap.add_argument("-o", "--out", required=True, type=Path)
+    ap.add_argument("--exe", type=Path, default=DEFAULT_EXE)
+    ap.add_argument("--gpu-tests", type=Path, default=ROOT / "build" / "tests" / "ml_gpu_tests",
+                    help="the GPU test binary (its sweep measures the agreement per lookup)")
+    ap.add_argument("--quick", action="store_true", help="tiny images, few VPLs, no agreement: checks that it runs")
+    a = ap.parse_args(argv)
+    return guarded(run, a)
+
+
+def run(a):
+    cfg = dict(QUICK if a.quick else FULL)
+    check_exe(a.exe)
+    replace_folder(a.out, lambda result: build(a, cfg, result))
+
+
+def build(a, cfg, result: Path):
+    work = Path(tempfile.mkdtemp(prefix=".bench_micro_", dir=result.parent))
+    keep = result / "captures"
+    keep.mkdir(parents=True)
+    t_start = time.monotonic()
+    rows = []
+    try:
+        for scene_name, scene in SCENES.items():
+            count = cfg["counts"][scene_name]
+            settings = {"render.size": list(cfg["size"]), "vpl_sample.bounces": 1, "vpl_gather.bound": 4,
+                        "light_shadow.resolution": 512, "vpl_sample.count": count}
+            dense = scene_name == "cornell_dense"
+            script = {"version": 1, "scene": str(scene), "settings": settings, "outputs": ["exr"],
+                      "layers": ["combined", "indirect"],
+                      "timing": {"warmup": 0 if dense else cfg["warmup"], "frames": 1 if dense else cfg["frames"]},
+                      "frames": [{"name": n, "settings": s} for n, s in CONFIGS]}
+            summary, folder = run_capture(a.exe, script, f"{scene_name}_{count}", work, keep)
+            frames = {f["name"]: f for f in summary["frames"]}
+            t = {n: frames[n]["gpu_ms"][PASS.get(n, "micro")] for n, _ in CONFIGS}
+            for n, _ in CONFIGS:
+                row = {"scene": scene_name, "vpls": count, "config": n, "maps_ms": t[n],
+                       "over_ism": t[n] / t["ism"], "exact_over": t["exact"] / t[n]}
+                if n != "exact":
+                    row.update(errors(folder, frames[n], folder, frames["exact"]))
+                rows.append(row)
+                print(f"  {scene_name} {count} {n}: {t[n]:.1f} ms", file=sys.stderr)
+            shutil.rmtree(folder)
+        agree = [] if a.quick or not a.gpu_tests.is_file() else agreement(a.gpu_tests)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    md = [f"# Micro-rendered vs imperfect vs exact shadow maps ({cfg['size'][0]}x{cfg['size'][1]}, 1 bounce, "
+          f"{cfg['warmup']} warm-up + {cfg['frames']} timed frames; dense: 1 frame)\n",
+          "maps ms: median GPU ms of the pass making the maps (shadow_exact, ism, micro; llvmpipe). × ISM = its time "
+          "over the ISM's; exact ÷ = the exact maps' time over its. Errors of the `indirect` layer against the "
+          "exact-visibility one (same VPLs): relMSE, mean FLIP (LDR) exposed to the 99th percentile, energy ratio.\n"]
+    body = [[r["scene"], r["vpls"], r["config"], f"{r['maps_ms']:.1f}", fmt(r["over_ism"]), fmt(r["exact_over"]),
+             fmt(r.get("relmse")), fmt(r.get("flip_indirect")), fmt(r.get("energy_ratio"), 4)] for r in rows]
+    md.append(markdown_table(["scene", "VPLs", "config", "maps ms", "× ISM", "exact ÷", "relMSE", "FLIP indirect",
+                              "energy"], body))
+    if agree:
+        md.append("\n## Agreement with exact visibility per lookup (V ≥ 0.5 on both sides or on neither)\n")
+        md.append("40×40 pixels × 256 VPLs (cornell_spot), 32×32 × 64 (cornell_dense); exact maps of 32² a face "
+                  "unless \"vs exact 128²\".\n")
+        md.append(markdown_table(["scene", "VPLs", "config", "agreement", "false shadow", "leak"],
+                                 [[r["scene"], r["vpls"], r["config"], f"{100 * r['agreement']:.2f} %",
+                                   f"{100 * r['false_shadow']:.2f} %", f"{100 * r['leak']:.2f} %"] for r in agree]))
+    elif not a.quick:
+        md.append(f"\n(no agreement table: {a.gpu_tests} not found)")
+    md.append(f"\nWall time of the benchmark: {time.monotonic() - t_start:.0f} s.")
+    text = "\n".join(md) + "\n"
+    (result / "bench_micro.md").write_text(text)
+    all_rows = rows + [dict(r, kind="agreement") for r in agree]
+    keys = sorted({k for r in all_rows for k in r})
+    write_csv(result / "bench_micro.csv", keys, [[r.get(k) for k in keys] for r in all_rows], float_format=None)
+    print(text)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
