@@ -16,7 +16,7 @@ ratio to the ISM's and the exact maps' time over it; the error of its `indirect`
 VPLs, so only visibility differs): relMSE, mean FLIP (LDR) of the indirect layer exposed to its 99th percentile,
 energy ratio. With the GPU test binary (default build/tests/ml_gpu_tests; skipped when absent, or with --quick) also
 the agreement per lookup: the fraction of the gather's (pixel, VPL) lookups where the maps and the exact maps agree
-on lit (V ≥ 0.5) or shadowed, on 40×40 pixels × 256 VPLs (cornell_spot) and 32×32 × 64 (cornell_dense), from its
+on lit (V ≥ 0.5) or shadowed, on 32×32 pixels × 256 VPLs (cornell_spot) and × 64 VPLs (cornell_dense), from its
 tuning test IsmPassGpu.DISABLED_SettingsSweep, and against exact maps of 128² as well (the resolution's share).
 
 One bounce (vpl_sample.bounces = 1: further-bounce RSMs rasterise the whole scene per source and would dominate the
@@ -174,7 +174,7 @@ def build(a, cfg, result: Path):
                               "energy"], body))
     if agree:
         md.append("\n## Agreement with exact visibility per lookup (V ≥ 0.5 on both sides or on neither)\n")
-        md.append("40×40 pixels × 256 VPLs (cornell_spot), 32×32 × 64 (cornell_dense); exact maps of 32² a face "
+        md.append("32×32 pixels × 256 VPLs (cornell_spot), × 64 VPLs (cornell_dense); exact maps of 32² a face "
                   "unless \"vs exact 128²\".\n")
         md.append(markdown_table(["scene", "VPLs", "config", "agreement", "false shadow", "leak"],
                                  [[r["scene"], r["vpls"], r["config"], f"{100 * r['agreement']:.2f} %",

@@ -5,13 +5,10 @@
 // skipped with its subtree; an inner node spanning at most uCut texels at its nearest distance, or a leaf, is
 // splatted: each texel near its centre whose centre ray hits it (a leaf's sub-triangle, a flat node's disc, a thick
 // node's sphere) keeps the hit's distance. CPU twin: engine/passes/micro/MicroMath.h.
-#include "common/ism.glsl"
+#include "common/micro.glsl"
 #include "common/vpls.glsl"
-#include "shared/Micro.h"
 
 layout(local_size_x = ML_MICRO_GROUP) in;
-layout(std430, binding = ML_BINDING_MICRO_NODES) readonly buffer MicroNodes { MicroNodeGpu uNodes[]; };
-layout(std430, binding = ML_BINDING_MICRO_FRONTIER) readonly buffer MicroFrontier { uint uFrontier[]; };
 layout(std430, binding = ML_BINDING_MICRO_TRIANGLES) readonly buffer MicroTriangles { vec4 uTriangles[]; };
 layout(std430, binding = ML_BINDING_ISM_DEPTH_BITS) buffer IsmDepthBits { uint uDepthBits[]; };
 
@@ -40,15 +37,6 @@ float rayTriangle(vec3 dir, vec3 a, vec3 b, vec3 c) {
   float v = dot(dir, q) * inv;
   if (v < 0.0 || u + v > 1.0) return -1.0;
   return dot(e2, q) * inv;
-}
-
-vec3 unpackOctahedral(uint bits) {
-  vec2 e = unpackSnorm2x16(bits);
-  vec3 v = vec3(e, 1.0 - abs(e.x) - abs(e.y));
-  float t = max(-v.z, 0.0);
-  v.x += v.x >= 0.0 ? -t : t;
-  v.y += v.y >= 0.0 ? -t : t;
-  return normalize(v);
 }
 
 // Every texel near the node's centre whose centre ray hits it: a leaf's sub-triangle, a flat node's disc, a thicker
@@ -112,23 +100,14 @@ void main() {
     uint skip = node.links.w;
     vec3 c = toFrame(node.sphere.xyz - y, t, b, n);
     float r = node.sphere.w;
-    if (c.z < -r) {
+    float dist = length(c);
+    if (microCulled(node, c, r, dist, n)) {
       i = skip;
       continue;
     }
-    float dist = length(c);
-    // In the VPL's own plane (no point of the slab above ML_MICRO_MIN_ELEVATION): none of its leaves would splat.
-    if (c.z < r && dist > r) {
-      float cosine = min(abs(dot(unpackOctahedral(node.links.y), n)), 1.0);
-      float rise = c.z + r * sqrt(max(0.0, 1.0 - cosine * cosine)) + uintBitsToFloat(node.links.z) * cosine;
-      if (rise <= ML_MICRO_MIN_ELEVATION * (dist - r)) {
-        i = skip;
-        continue;
-      }
-    }
     bool leaf = skip == i + 1u;
     bool cut = leaf;
-    if (!leaf && dist > r) cut = 2.0 * r / ismTexelFootprint(dist - r, paraboloidFromDirection(c / dist), uTile) <= uCut;
+    if (!leaf) cut = microSmall(c, r, dist, uTile, uCut);
     if (!cut) {
       i += 1u;
       continue;
