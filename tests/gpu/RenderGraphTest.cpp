@@ -121,13 +121,14 @@ void expectIdentical(const LayeredImage& a, const LayeredImage& b, const std::st
 TEST_F(RenderGraphGpu, ShaderReloadGivesTheSameFrameBitForBitForEveryPass) {
   const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
   // Together these run every built-in pass and every program of each (both splats, both bounce RSM kinds, both
-  // SSBC integrators, both display views, the overlay).
+  // SSBC integrators, both display views, the overlay, micro-rendering).
   const std::vector<std::vector<std::string>> configs = {
       {"vpl_sample.count=32", "ssbc.iterations=2", "vpl_overlay.show=true", "tonemap.view=ACES SDR"},
       {"vpl_sample.count=32", "vpl_gather.visibility=ism", "vpl_sample.bounce_visibility=ism", "ssbc.iterations=1",
        "ssbc.integrator=brute", "tonemap.source=ism_atlas"},
       {"vpl_sample.count=32", "vpl_gather.visibility=ism", "ism.splat=raster", "vpl_gather.interleave=2",
        "tonemap.source=rsm"},
+      {"vpl_sample.count=32", "vpl_gather.visibility=micro", "tonemap.source=micro_atlas"},
   };
   std::set<std::string> covered;
   // The media passes: cornell_smoke (needs ../shared/assets), both integrators and both shadow modes.
