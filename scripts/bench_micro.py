@@ -8,8 +8,8 @@ exact maps take ~50 s a frame on llvmpipe), one `manylights capture` per scene r
 
   * `exact`: vpl_gather.visibility = exact (shadow_exact: a 5-face hemicube of 32² per VPL from the real triangles);
   * `ism`: the imperfect shadow maps at their defaults (4096 points per 32² map, pull-push);
-  * `micro`, `micro_cut2`, `micro_tile64_cut2`: micro-rendering (the micro pass) at its defaults (32² maps, cut at
-    one texel), cut at two texels, and 64² maps cut at two texels.
+  * `micro`, `micro_cut1`, `micro_cut3`, `micro_tile64`: micro-rendering (the micro pass) at its defaults (32² maps,
+    cut at 1.5 texels), cut at one and at three texels, and 64² maps.
 
 Reported per configuration: the median GPU time of the pass that makes the maps (shadow_exact, ism or micro), its
 ratio to the ISM's and the exact maps' time over it; the error of its `indirect` layer against the exact one (same
@@ -53,8 +53,9 @@ CONFIGS = [
     ("exact", {"vpl_gather.visibility": "exact"}),
     ("ism", {"vpl_gather.visibility": "ism"}),
     ("micro", {"vpl_gather.visibility": "micro"}),
-    ("micro_cut2", {"vpl_gather.visibility": "micro", "micro.cut": 2}),
-    ("micro_tile64_cut2", {"vpl_gather.visibility": "micro", "micro.tile_size": 64, "micro.cut": 2}),
+    ("micro_cut1", {"vpl_gather.visibility": "micro", "micro.cut": 1}),
+    ("micro_cut3", {"vpl_gather.visibility": "micro", "micro.cut": 3}),
+    ("micro_tile64", {"vpl_gather.visibility": "micro", "micro.tile_size": 64}),
 ]
 PASS = {"exact": "shadow_exact", "ism": "ism"}
 FULL = {"size": (64, 64), "counts": {"cornell_spot": 1024, "cornell_dense": 256}, "warmup": 1, "frames": 2}
@@ -63,14 +64,17 @@ QUICK = {"size": (16, 16), "counts": {"cornell_spot": 32, "cornell_dense": 8}, "
 AGREEMENT = [
     ("cornell_spot.json", 256, "ism", "ism.pull_push=true"),
     ("cornell_spot.json", 256, "micro", "vpl_gather.visibility=micro"),
-    ("cornell_spot.json", 256, "micro_cut2", "vpl_gather.visibility=micro,micro.cut=2"),
-    ("cornell_spot.json", 256, "micro_tile64_cut2", "vpl_gather.visibility=micro,micro.tile_size=64,micro.cut=2"),
+    ("cornell_spot.json", 256, "micro_cut1", "vpl_gather.visibility=micro,micro.cut=1"),
+    ("cornell_spot.json", 256, "micro_cut3", "vpl_gather.visibility=micro,micro.cut=3"),
+    ("cornell_spot.json", 256, "micro_tile64", "vpl_gather.visibility=micro,micro.tile_size=64"),
     ("cornell_spot.json", 256, "ism vs exact 128²", "ism.pull_push=true,exact:shadow_exact.resolution=128"),
     ("cornell_spot.json", 256, "micro_tile128 vs exact 128²",
      "vpl_gather.visibility=micro,micro.tile_size=128,exact:shadow_exact.resolution=128"),
     ("cornell_dense.json", 64, "ism", "ism.pull_push=true"),
     ("cornell_dense.json", 64, "micro", "vpl_gather.visibility=micro"),
-    ("cornell_dense.json", 64, "micro_tile64_cut2", "vpl_gather.visibility=micro,micro.tile_size=64,micro.cut=2"),
+    ("cornell_dense.json", 64, "micro_cut1", "vpl_gather.visibility=micro,micro.cut=1"),
+    ("cornell_dense.json", 64, "micro_cut3", "vpl_gather.visibility=micro,micro.cut=3"),
+    ("cornell_dense.json", 64, "micro_tile64", "vpl_gather.visibility=micro,micro.tile_size=64"),
     ("cornell_dense.json", 64, "micro_tile128 vs exact 128²",
      "vpl_gather.visibility=micro,micro.tile_size=128,exact:shadow_exact.resolution=128"),
 ]

@@ -29,6 +29,12 @@ bool microCulled(MicroNodeGpu node, vec3 c, float r, float dist, vec3 n) {
   return false;
 }
 
+// The cut a node must meet: a thick node (slab wider than ML_MICRO_FLAT of its radius) is splatted as its sphere,
+// which dilates what it holds, so it must be ML_MICRO_THICK_CUT times smaller.
+float microCutFor(MicroNodeGpu node, float r, float cut) {
+  return uintBitsToFloat(node.links.z) > float(ML_MICRO_FLAT) * r ? float(ML_MICRO_THICK_CUT) * cut : cut;
+}
+
 // An inner node small enough to be splatted whole: its sphere spans at most `cut` texels of a `tile`-wide map at its
 // nearest distance.
 bool microSmall(vec3 c, float r, float dist, int tile, float cut) {

@@ -20,6 +20,9 @@
 // A node whose slab is at most this fraction of its radius thick is splatted as the disc of its radius in its plane,
 // a thicker one as its sphere.
 #define ML_MICRO_FLAT 0.1
+// A thick node is splatted whole only when it spans at most this fraction of micro.cut (its sphere dilates what it
+// holds: on cornell_dense's pebbles 0.5 took the energy from 0.946 to 0.987 of exact visibility).
+#define ML_MICRO_THICK_CUT 0.5
 // The texels tested around a node's centre: those whose centre is within its radius in texels times this (the map's
 // distortion across it) on both axes.
 #define ML_MICRO_WINDOW_MARGIN 1.1

@@ -356,12 +356,12 @@ TEST_F(IsmPassGpu, MicroVisibilityAgreesWithExactVisibilityBetterThanIsm) {
     int vpls;
     double minAgreement, minGain, energyTolerance;
   };
-  // Measured (2026-12-22, llvmpipe): cornell_spot 94.5 % (ISM 91.1 %), energy 0.988; cornell_dense 86.0 % (ISM
-  // 73.9 %), energy 0.946. The rest is resolution: 32² paraboloid texels are about twice as wide as the exact maps'
-  // hemicube texels, and the dense scene's pebbles are smaller than a texel (micro at 128² against exact at 128²:
-  // 99.1 % on cornell_spot, 91.4 % on cornell_dense).
+  // Measured (2026-12-22, llvmpipe, micro.cut 1.5): cornell_spot 95.0 % (ISM 91.1 %), energy 0.993; cornell_dense
+  // 86.3 % (ISM 73.9 %), energy 0.959. The rest is resolution: 32² paraboloid texels are about twice as wide as the
+  // exact maps' hemicube texels, and the dense scene's pebbles are smaller than a texel (micro at 128² against exact
+  // at 128²: 99.1 % on cornell_spot, 91.4 % on cornell_dense).
   for (const Case& c : {Case{"cornell_spot.json", {40, 40}, 256, 0.94, 0.025, 0.02},
-                        Case{"cornell_dense.json", {32, 32}, 64, 0.84, 0.10, 0.08}}) {
+                        Case{"cornell_dense.json", {32, 32}, 64, 0.845, 0.10, 0.06}}) {
     const Scene scene = loadSceneFile(shippedScene(c.scene));
     const Agreement m = ismAgreement(scene, c.size, c.vpls, {"vpl_gather.visibility=micro"});
     const Agreement i = ismAgreement(scene, c.size, c.vpls, {});

@@ -2,8 +2,8 @@
 // CPU twin of the micro pass's cut traversal (glsl/passes/micro/splat.comp): what one VPL's paraboloid tile holds
 // after splatting the point hierarchy (engine/README.md, Formulas: micro-rendering). For every node, in the VPL's
 // frame (z = its normal): a sphere wholly below the VPL's surface (c.z < −r) is skipped with its subtree; an inner
-// node whose sphere, at its nearest distance d − r, spans at most `cut` paraboloid texels (2r / footprint) is
-// splatted and its subtree skipped, and so is every leaf reached (each subtree of the frontier is traversed on its
+// node whose sphere, at its nearest distance d − r, spans at most `cut` paraboloid texels (2r / footprint; a thick
+// node ML_MICRO_THICK_CUT of that) is splatted and its subtree skipped, and so is every leaf reached (each subtree of the frontier is traversed on its
 // own: nodes above it are never cut). A splat writes each texel near the node's centre whose centre ray hits it, at
 // the hit's distance: a leaf's sub-triangle, a flat node's disc (its radius, in its plane), a thicker node's sphere
 // (depth: the ray's closest approach to the centre) — point sampling, as a rasteriser does, so nothing dilates by a
@@ -108,7 +108,10 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
     }
     const bool leaf = node.leaf(i);
     bool splat = leaf;
-    if (!leaf && dist > r) splat = 2.0f * r / footprint(dist - r, paraboloid(c / dist), tile) <= cut;
+    if (!leaf && dist > r) {
+      const float nodeCut = node.thickness > float(ML_MICRO_FLAT) * r ? float(ML_MICRO_THICK_CUT) * cut : cut;
+      splat = 2.0f * r / footprint(dist - r, paraboloid(c / dist), tile) <= nodeCut;
+    }
     if (!splat) {
       ++i;
       continue;

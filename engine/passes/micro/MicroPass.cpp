@@ -44,9 +44,9 @@ void MicroPass::registerSettings(PropertyRegistry& r) {
   r.addFloat("micro.leaf_size", 1.0 / 128.0, 1.0 / 4096.0, 0.25, "× scene diameter",
              "longest side of the sub-triangles whose discs are the hierarchy's leaves (grown until at most 4M "
              "leaves)");
-  r.addFloat("micro.cut", 1.0, 0.125, 8.0, "texels",
-             "an inner node whose bounding sphere spans at most this many texels of a VPL's map is splatted as one "
-             "point");
+  r.addFloat("micro.cut", 1.5, 0.125, 8.0, "texels",
+             "an inner node whose bounding sphere spans at most this many texels of a VPL's map (half as many for a "
+             "thick one) is splatted whole");
   r.addBool("micro.pull_push", true, "fill the maps' remaining holes by pull-push (off: the raw splat is looked up)");
   r.addFloat("micro.depth_bias", 1.5, 0.0, 64.0, "texels",
              "as ism.depth_bias: subtracted from the receiver's distance, in paraboloid texel footprints, slope-scaled");

@@ -107,7 +107,7 @@ void main() {
     }
     bool leaf = skip == i + 1u;
     bool cut = leaf;
-    if (!leaf) cut = microSmall(c, r, dist, uTile, uCut);
+    if (!leaf) cut = microSmall(c, r, dist, uTile, microCutFor(node, r, uCut));
     if (!cut) {
       i += 1u;
       continue;
