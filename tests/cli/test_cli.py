@@ -80,6 +80,13 @@ class BadInput(unittest.TestCase):
                 (["render", scene, "-o", out, "--set", "ssbc.iterations=5"], "ssbc.iterations"),
                 (["render", scene, "-o", out, "--size", "16x16", "--set", "vpl_sample.count=16384",
                   "--set", "shadow_exact.resolution=512"], "shadow_exact.resolution"),
+                (["render", scene, "-o", out, "--set", "vpl_gather.visibility=ism", "--set", "ism.tile_size=48"],
+                 "ism.tile_size"),
+                (["render", scene, "-o", out, "--set", "vpl_gather.visibility=micro", "--set", "micro.tile_size=48"],
+                 "micro.tile_size"),
+                (["render", scene, "-o", out, "--set", "micro.cut=0"], "micro.cut"),
+                (["render", scene, "-o", out, "--set", "micro.leaf_size=-1"], "micro.leaf_size"),
+                (["render", scene, "-o", out, "--set", "vpl_gather.visibility=micr"], "vpl_gather.visibility"),
                 (["frobnicate"], "frobnicate"),
             ]
             for args, fragment in cases:

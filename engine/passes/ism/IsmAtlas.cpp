@@ -1,10 +1,25 @@
 #include "passes/ism/IsmAtlas.h"
 
+#include "core/Error.h"
 #include "gl/State.h"
 #include "shared/Bindings.h"
 #include "shared/Ism.h"
 
 namespace ml {
+
+void checkTileSize(int tile, const std::string& tileKey) {
+  if (!ism::isPowerOfTwo(tile))
+    throw InputError("", tileKey, "must be a power of two (16, 32, 64 or 128), got " + std::to_string(tile));
+}
+
+ism::AtlasLayout checkedAtlasLayout(int vpls, int tile, const std::string& tileKey) {
+  const auto layout = ism::atlasLayout(vpls, tile, gl::maxTextureSize());
+  if (!layout)
+    throw InputError("", tileKey,
+                     std::to_string(vpls) + " VPL maps of " + std::to_string(tile) + "² texels do not fit in a " +
+                         std::to_string(gl::maxTextureSize()) + "² atlas; lower " + tileKey + " or vpl_sample.count");
+  return *layout;
+}
 
 IsmAtlas::IsmAtlas()
     : mResolve({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/ism/resolve.frag"}}, "",

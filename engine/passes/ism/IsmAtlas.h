@@ -3,6 +3,7 @@
 // tile per VPL (glsl/common/ism.glsl's layout): the raw splat — a Depth32F target for raster splats, or an atomicMin
 // buffer of float bits resolved into an R32F texture — and the pull-push pyramid that fills its holes. The passes
 // only decide what lands in the raw splat; the gather looks up the result the same way for both.
+#include <string>
 #include <vector>
 
 #include "gl/Program.h"
@@ -10,6 +11,11 @@
 #include "passes/ism/IsmMath.h"
 
 namespace ml {
+
+// The setting `tileKey` (ism.tile_size, micro.tile_size) checked: a power of two, or an InputError naming it.
+void checkTileSize(int tile, const std::string& tileKey);
+// The layout of `vpls` maps of `tile` texels within GL_MAX_TEXTURE_SIZE, or an InputError naming `tileKey`.
+ism::AtlasLayout checkedAtlasLayout(int vpls, int tile, const std::string& tileKey);
 
 class IsmAtlas {
  public:

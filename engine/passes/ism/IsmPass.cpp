@@ -80,8 +80,7 @@ void IsmPass::setup(const FrameContext& c) {
   const int pointsPerMap = c.settings.getInt("ism.points_per_map");
   const bool compute = c.settings.getEnum("ism.splat") == "compute";
   const uint32_t seed = uint32_t(c.settings.getInt("ism.seed"));
-  if (!ism::isPowerOfTwo(tile))
-    throw InputError("", "ism.tile_size", "must be a power of two (16, 32, 64 or 128), got " + std::to_string(tile));
+  checkTileSize(tile, "ism.tile_size");
 
   if (mScene != &c.scene) {
     mScene = &c.scene;
@@ -99,12 +98,7 @@ void IsmPass::setup(const FrameContext& c) {
   }
 
   if (vpls != mVpls || tile != mAtlas.layout().tile || compute != mCompute || !mAtlas.allocated()) {
-    const auto layout = ism::atlasLayout(vpls, tile, gl::maxTextureSize());
-    if (!layout)
-      throw InputError("", "ism.tile_size",
-                       std::to_string(vpls) + " VPL maps of " + std::to_string(tile) + "² texels do not fit in a " +
-                           std::to_string(gl::maxTextureSize()) + "² atlas; lower ism.tile_size or vpl_sample.count");
-    mAtlas.allocate(*layout, compute, "ism");
+    mAtlas.allocate(checkedAtlasLayout(vpls, tile, "ism.tile_size"), compute, "ism");
     mVpls = vpls;
     mCompute = compute;
   }

@@ -91,8 +91,7 @@ void MicroPass::updatePositions(const TriangleSoup& moved) {
 void MicroPass::setup(const FrameContext& c) {
   const int vpls = vplSlots(c.scene, c.settings);
   const int tile = c.settings.getInt("micro.tile_size");
-  if (!ism::isPowerOfTwo(tile))
-    throw InputError("", "micro.tile_size", "must be a power of two (16, 32, 64 or 128), got " + std::to_string(tile));
+  checkTileSize(tile, "micro.tile_size");
   const float leafSize = float(c.settings.getFloat("micro.leaf_size")) * c.gpuScene.diameter();
   const int roots = c.settings.getInt("micro.roots");
   if (mScene != &c.scene || leafSize != mLeafSize || roots != mRoots) {
@@ -106,12 +105,7 @@ void MicroPass::setup(const FrameContext& c) {
     upload();
   }
   if (vpls != mVpls || tile != mAtlas.layout().tile || !mAtlas.allocated()) {
-    const auto layout = ism::atlasLayout(vpls, tile, gl::maxTextureSize());
-    if (!layout)
-      throw InputError("", "micro.tile_size",
-                       std::to_string(vpls) + " VPL maps of " + std::to_string(tile) + "² texels do not fit in a " +
-                           std::to_string(gl::maxTextureSize()) + "² atlas; lower micro.tile_size or vpl_sample.count");
-    mAtlas.allocate(*layout, true, "micro");
+    mAtlas.allocate(checkedAtlasLayout(vpls, tile, "micro.tile_size"), true, "micro");
     mVpls = vpls;
   }
   c.resources.put("micro.atlas_raw", &mAtlas.raw());
