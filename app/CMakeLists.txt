@@ -1,6 +1,16 @@
 file(GLOB ML_APP_SOURCES CONFIGURE_DEPENDS *.cpp)
+# The viewer's HUD: Dear ImGui from Debian (libimgui-dev: the library and its headers) and its GLFW and OpenGL 3
+# backends, which Debian ships as sources among its examples; compiled here as they are (their warnings are theirs).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+set(ML_IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends)
+find_path(ML_IMGUI_BACKEND_HEADERS imgui_impl_glfw.h PATHS /usr/include/imgui/backends REQUIRED)
+add_library(ml_imgui_backends STATIC ${ML_IMGUI_BACKENDS}/imgui_impl_glfw.cpp ${ML_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
+target_include_directories(ml_imgui_backends SYSTEM PUBLIC ${IMGUI_INCLUDE_DIRS} ${ML_IMGUI_BACKEND_HEADERS})
+target_link_libraries(ml_imgui_backends PUBLIC PkgConfig::IMGUI glfw ${CMAKE_DL_LIBS})
+target_compile_options(ml_imgui_backends PRIVATE -w)
 if(ML_APP_SOURCES AND TARGET ml_render)
   add_executable(manylights ${ML_APP_SOURCES})
   target_compile_options(manylights PRIVATE ${ML_WARNINGS})
-  target_link_libraries(manylights PRIVATE ml_render)
+  target_link_libraries(manylights PRIVATE ml_render ml_imgui_backends)
 endif()

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 
 #include "CaptureScript.h"
@@ -9,6 +10,7 @@
 #include "core/Log.h"
 #include "render/BuiltinProperties.h"
 #include "scene/SceneLoader.h"
+#include "scene/ScenePose.h"
 
 namespace ml::app {
 
@@ -22,6 +24,32 @@ Settings jobSettings(const Scene& scene, const CaptureScript& script, const Capt
   s.merge(commandLine);
   return s;
 }
+std::string shellQuote(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+}  // namespace
+
+// H.264 in yuv420p (what players and browsers take) from numbered PNGs, padded to even sizes (4:2:0 needs them).
+void writeSequenceVideo(const std::filesystem::path& pattern, double fps, const std::filesystem::path& video) {
+  const std::filesystem::path partial = video.string() + ".partial.mp4";
+  char rate[32];
+  std::snprintf(rate, sizeof(rate), "%.6g", fps);
+  const std::string command = "ffmpeg -hide_banner -loglevel error -y -framerate " + std::string(rate) + " -i " +
+                              shellQuote(pattern.string()) +
+                              " -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -crf 18 " +
+                              shellQuote(partial.string());
+  const int rc = std::system(command.c_str());
+  if (rc != 0) {
+    std::filesystem::remove(partial);
+    throw RuntimeError("ffmpeg failed (exit " + std::to_string(rc) + ") making " + video.string() +
+                       " from " + pattern.string() + "; is ffmpeg installed (Debian: ffmpeg)?");
+  }
+  std::filesystem::rename(partial, video);
+}
+
+namespace {
 std::string csvField(const std::string& text) {
   if (text.find_first_of(",\"") == std::string::npos) return text;
   std::string out = "\"";
@@ -48,9 +76,10 @@ nlohmann::json runCapture(const CaptureScript& script, const Scene& scene, GlCon
   for (size_t j = 0; j < jobs.size(); ++j) {
     const CaptureJob& job = jobs[j];
     renderer.setSettings(settings[j]);
-    const Camera camera = job.frame->camera.applyTo(scene.camera);
     const unsigned frameIndex = unsigned(job.frameIndex);
     const double time = job.frame->time.value_or(double(job.frameIndex) * script.timeStep);
+    // An animated camera at the frame's time, then the frame's own camera keys.
+    const Camera camera = job.frame->camera.applyTo(cameraAt(scene, time));
     for (int w = 0; w < script.warmupFrames; ++w) renderer.render(camera, frameIndex, time);
     std::vector<FrameTimings> timings;
     for (int t = 0; t < script.timedFrames; ++t) {
@@ -89,18 +118,24 @@ nlohmann::json runCapture(const CaptureScript& script, const Scene& scene, GlCon
     std::ofstream out(csv.string() + ".tmp");
     // Every pass any frame ran, in the order they first ran; 0 where a frame did not run it.
     const std::vector<std::string>& passNames = passOrder;
-    out << "name,frame";
+    out << "name,frame,time";
     for (const auto& a : script.sweep) out << "," << a.key;
     for (const auto& p : passNames) out << ",gpu_ms." << p;
     out << ",gpu_total_ms,cpu_frame_ms\n";
     for (const auto& e : summary["frames"]) {
-      out << e["name"].get<std::string>() << "," << e["frame"].get<std::string>();
+      out << e["name"].get<std::string>() << "," << e["frame"].get<std::string>() << "," << e["time"].get<double>();
       for (const auto& a : script.sweep) out << "," << csvField(e["sweep"][a.key].dump());
       for (const auto& p : passNames) out << "," << (e["gpu_ms"].contains(p) ? e["gpu_ms"][p].get<double>() : 0.0);
       out << "," << e["gpu_total_ms"].get<double>() << "," << e["cpu_frame_ms"].get<double>() << "\n";
     }
     out.close();
     std::filesystem::rename(csv.string() + ".tmp", csv);
+  }
+  if (script.sequence && script.sequence->mp4) {
+    const std::filesystem::path video = outDir / (script.sequence->name + ".mp4");
+    writeSequenceVideo(outDir / (script.sequence->name + "_%04d.png"), script.sequence->fps, video);
+    summary["video"] = video.filename().string();
+    writeJsonFile(outDir / "capture.json", summary);
   }
   return summary;
 }
@@ -130,6 +165,9 @@ int captureCommand(int argc, char** argv) {
   const size_t jobCount = expandCapture(script).size();
   for (const auto& job : expandCapture(script)) jobSettings(scene, script, job, commandLine);
 
+  if (script.sequence && script.sequence->mp4 && std::system("command -v ffmpeg > /dev/null 2>&1") != 0)
+    throw RuntimeError(script.file.string() + ": /sequence/mp4: making the MP4 needs ffmpeg on PATH (Debian: ffmpeg); "
+                       "install it or set \"mp4\": false");
   auto context = createHeadlessContext(glOptions);
   runCapture(script, scene, *context, outDir, commandLine);
   logInfo("wrote ", jobCount, " frame(s) to ", outDir.string());

@@ -1,5 +1,7 @@
 #include "CaptureScript.h"
 
+#include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "core/Error.h"
@@ -58,7 +60,8 @@ CaptureScript loadCaptureScript(const std::filesystem::path& file, const Propert
   const Json root = readJsonFile(file);
   const std::string f = file.string();
   JsonReader r(root, f);
-  r.allowOnlyKeys({"version", "scene", "settings", "time_step", "timing", "outputs", "layers", "frames", "sweep"});
+  r.allowOnlyKeys({"version", "scene", "settings", "time_step", "timing", "outputs", "layers", "frames", "sweep",
+                   "sequence"});
   if (auto v = r.find("version")) {
     if (v->asInt(1, 1000) != 1) v->fail("unsupported capture version (expected 1)");
   }
@@ -84,8 +87,41 @@ CaptureScript loadCaptureScript(const std::filesystem::path& file, const Propert
   std::vector<std::string> defaultLayers;
   if (auto v = r.find("layers")) defaultLayers = readStringList(*v, Renderer::layerNames(), "layer");
 
-  const JsonReader frames = r.at("frames");
-  if (frames.size() == 0) frames.fail("a capture needs at least one frame");
+  if (auto sq = r.find("sequence")) {
+    if (r.has("frames")) r.at("frames").fail("give \"frames\" or \"sequence\", not both");
+    sq->allowOnlyKeys({"from", "to", "fps", "name", "mp4"});
+    CaptureSequence seq;
+    seq.from = sq->at("from").asNumber(-1e9, 1e9);
+    const JsonReader to = sq->at("to");
+    seq.to = to.asNumber(-1e9, 1e9);
+    if (!(seq.to > seq.from)) to.fail("a sequence needs to > from");
+    seq.fps = sq->at("fps").asNumber(1e-3, 1000.0);
+    seq.name = sq->string("name", "frame");
+    if (seq.name.empty() || seq.name.find('/') != std::string::npos || seq.name[0] == '.')
+      sq->at("name").fail("a sequence name must be a plain file name");
+    seq.mp4 = sq->boolean("mp4", true);
+    const double count = std::round((seq.to - seq.from) * seq.fps);
+    if (count < 1.0 || count > double(kMaxJobs))
+      sq->fail("the sequence has " + std::to_string(int64_t(count)) + " frames (it may have 1 to " +
+               std::to_string(kMaxJobs) + ")");
+    if (seq.mp4 && std::find(defaultOutputs.begin(), defaultOutputs.end(), "png") == defaultOutputs.end())
+      defaultOutputs.push_back("png");  // the video is made from the PNGs
+    for (int i = 0; i < int(count); ++i) {
+      CaptureFrame frame;
+      char name[32];
+      std::snprintf(name, sizeof(name), "_%04d", i);
+      frame.name = seq.name + name;
+      frame.time = seq.from + double(i) / seq.fps;
+      frame.outputs = defaultOutputs;
+      frame.layers = defaultLayers;
+      s.frames.push_back(std::move(frame));
+    }
+    s.sequence = seq;
+  }
+
+  static const Json kNoFrames = Json::array();
+  const JsonReader frames = s.sequence ? JsonReader(kNoFrames, f, "/frames") : r.at("frames");
+  if (frames.size() == 0 && !s.sequence) frames.fail("a capture needs at least one frame");
   std::set<std::string> names;
   for (size_t i = 0; i < frames.size(); ++i) {
     const JsonReader fr = frames.at(i);

@@ -32,6 +32,15 @@ struct SweepAxis {
   std::vector<nlohmann::json> values;
 };
 
+// "sequence": frames at from + i / fps for i = 0 .. round((to - from) fps) - 1 (to itself excluded, so a looping
+// animation's sequence does not repeat its first frame), named <name>_0000, ...; an MP4 (H.264, yuv420p) of
+// their PNGs through ffmpeg unless "mp4" is false.
+struct CaptureSequence {
+  double from = 0.0, to = 0.0, fps = 30.0;
+  std::string name = "frame";
+  bool mp4 = true;
+};
+
 struct CaptureScript {
   std::filesystem::path file;
   std::filesystem::path scene;  // resolved against the capture file's folder
@@ -41,6 +50,7 @@ struct CaptureScript {
   int timedFrames = 1;
   std::vector<CaptureFrame> frames;
   std::vector<SweepAxis> sweep;  // cross product; empty: one combination
+  std::optional<CaptureSequence> sequence;  // its frames are in `frames`
 };
 
 CaptureScript loadCaptureScript(const std::filesystem::path& file, const PropertyRegistry& registry);
@@ -61,6 +71,8 @@ class GlContext;
 }
 namespace ml::app {
 // Renders every job of a validated script into outDir (outputs, capture.json, timings.csv); returns the summary.
+// ffmpeg: numbered PNGs (a printf pattern) -> H.264 MP4 (yuv420p); RuntimeError when ffmpeg fails.
+void writeSequenceVideo(const std::filesystem::path& pattern, double fps, const std::filesystem::path& video);
 nlohmann::json runCapture(const CaptureScript& script, const Scene& scene, GlContext& context,
                           const std::filesystem::path& outDir, const Settings& commandLine);
 

@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 #include <fstream>
 
 #include "core/Error.h"
@@ -32,6 +34,20 @@ int Args::intValue(const std::string& flag, int minValue, int maxValue) {
     throw InputError("command line", "",
                      flag + ": expected an integer in [" + std::to_string(minValue) + ", " +
                          std::to_string(maxValue) + "], got \"" + v + "\"");
+  }
+}
+
+double Args::numberValue(const std::string& flag, double minValue, double maxValue) {
+  const std::string v = value(flag);
+  try {
+    size_t used = 0;
+    const double n = std::stod(v, &used);
+    if (used != v.size() || !std::isfinite(n) || n < minValue || n > maxValue) throw std::out_of_range("range");
+    return n;
+  } catch (const std::exception&) {
+    std::ostringstream range;
+    range << "[" << minValue << ", " << maxValue << "]";
+    throw InputError("command line", "", flag + ": expected a number in " + range.str() + ", got \"" + v + "\"");
   }
 }
 

@@ -23,6 +23,7 @@ class Args {
   std::string next();                      // the next token
   std::string value(const std::string& flag);  // the value after a flag; InputError if missing
   int intValue(const std::string& flag, int minValue, int maxValue);
+  double numberValue(const std::string& flag, double minValue, double maxValue);  // a finite number in range
 
  private:
   std::vector<std::string> mArgs;

@@ -9,6 +9,7 @@
 #include "render/BuiltinProperties.h"
 #include "render/RenderGraph.h"
 #include "scene/SceneLoader.h"
+#include "scene/ScenePose.h"
 
 namespace ml::app {
 
@@ -31,6 +32,8 @@ int renderCommand(int argc, char** argv) {
   Settings overrides(builtinProperties());
   GlContextOptions glOptions;
   int timedFrames = 1;
+  double time = 0.0;
+  int accumulate = 0;
   while (!args.done()) {
     const std::string a = args.next();
     if (a == "-o" || a == "--output") outputs.emplace_back(args.value(a));
@@ -41,6 +44,8 @@ int renderCommand(int argc, char** argv) {
     else if (a == "--stats") statsPath = args.value(a);
     else if (a == "--layers") layers = splitList(args.value(a));
     else if (a == "--frames") timedFrames = args.intValue(a, 1, 100000);
+    else if (a == "--time") time = args.numberValue(a, -1e9, 1e9);
+    else if (a == "--accumulate") accumulate = args.intValue(a, 1, 65536);
     else if (a == "--gl") glOptions.backend = parseGlBackend(args.value(a));
     else if (a == "--quiet") setLogLevel(LogLevel::Warning);
     else if (!a.empty() && a[0] == '-') throw InputError("command line", "", "unknown option " + a);
@@ -67,12 +72,22 @@ int renderCommand(int argc, char** argv) {
   auto context = createHeadlessContext(glOptions);
   Renderer renderer(scene, settings);
   std::vector<FrameTimings> frames;
-  // One warm-up frame when timing several (shader compilation and first-touch allocations happen there).
-  const int total = timedFrames > 1 ? timedFrames + 1 : 1;
-  for (int i = 0; i < total; ++i) {
-    renderer.render(scene.camera, 0, 0.0);
-    const FrameTimings t = renderer.waitForTimings();
-    if (total == 1 || i > 0) frames.push_back(t);
+  if (accumulate > 0) {
+    // Progressive refinement, as the viewer does while nothing moves: N frames, each one more sample.
+    if (timedFrames > 1) throw InputError("command line", "", "--accumulate and --frames cannot be combined");
+    renderer.setProgressive(true);
+    for (int i = 0; i < accumulate; ++i) {
+      renderer.render(cameraAt(scene, time), unsigned(i), time);
+      frames.push_back(renderer.waitForTimings());
+    }
+  } else {
+    // One warm-up frame when timing several (shader compilation and first-touch allocations happen there).
+    const int total = timedFrames > 1 ? timedFrames + 1 : 1;
+    for (int i = 0; i < total; ++i) {
+      renderer.render(cameraAt(scene, time), 0, time);
+      const FrameTimings t = renderer.waitForTimings();
+      if (total == 1 || i > 0) frames.push_back(t);
+    }
   }
   const FrameTimings timing = medianTimings(frames);
   for (const auto& o : outputs) {

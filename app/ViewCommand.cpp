@@ -9,11 +9,13 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <functional>
 #include <map>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "Commands.h"
+#include "Hud.h"
 #include "Common.h"
 #include "core/Error.h"
 #include "core/Log.h"
@@ -22,6 +24,9 @@
 #include "render/BuiltinPasses.h"
 #include "render/BuiltinProperties.h"
 #include "scene/SceneLoader.h"
+#include "scene/ScenePose.h"
+#include "passes/common/ManyLightMath.h"
+#include "passes/common/VplSlots.h"
 
 namespace ml::app {
 
@@ -30,32 +35,18 @@ constexpr double kOrbitRadiansPerPixel = 0.005;
 constexpr double kFlySpeedPerSceneRadius = 0.5;  // scene radii per second
 constexpr double kExposureStep = 0.5;            // EV per key press
 constexpr float kDollyPerScrollStep = 0.9f;
+constexpr double kFlySpeedPerScrollStep = 1.25;  // while flying (right button held), the wheel scales the fly speed
+constexpr double kMaxClockStep = 0.1;  // s: the animation clock advances by the frame time, at most this a frame
 constexpr int kVplCountFactor = 2;             // ] and [ multiply / divide vpl_sample.count by this
 constexpr double kBoundFactor = 2.0;           // . and , multiply / divide vpl_gather.bound by this
 constexpr double kBoundFromInfinity = 64.0;    // 1/m²: where , goes from "inf" (bounding radius 1/8 m)
 constexpr double kBoundToInfinity = 1e6;       // 1/m²: . past this goes to "inf" (radius 1 mm: no clamping left)
 constexpr double kBoundFromZero = 1.0 / 64.0;  // 1/m²: where . goes from 0 (radius 8 m)
 
-const char* kHotkeys = R"(viewer hotkeys:
+const char* kMouseHelp = R"(viewer hotkeys:
   mouse left drag   orbit around the target        mouse right drag   look around (fly)
   W A S D / Q E     fly forward/left/back/right, down/up (Shift: faster)
-  scroll            dolly towards / away from the target
-  T                 next display view (Un-tone-mapped / ACES SDR)
-  + / -             exposure up / down by 0.5 EV     0   exposure back to 0
-  V                 toggle shadows in the direct pass (direct.shadows)
-  I                 toggle indirect light from VPLs (vpl_gather.enabled)
-  ] / [             VPL count x2 / /2 (vpl_sample.count)
-  . / ,             bound b x2 / /2 (vpl_gather.bound; "," from inf goes to 64, "." past 1e6 to inf)
-  P                 toggle the VPLs drawn as points (vpl_overlay.show; bounce 1 yellow, 2 cyan, 3 magenta, 4 white)
-  K / J             bias compensation iterations +1 / -1 (ssbc.iterations, 0 - 4)
-  G                 VPL visibility: exact -> imperfect -> micro-rendered shadow maps (vpl_gather.visibility)
-  X                 ISM points per map x2, 16384 wraps to 1024 (ism.points_per_map)
-  Z                 media single scattering: brute <-> epipolar (media.integrator)
-  Y                 media transmittance toward the lights: avsm <-> raymarch (media.transmittance)
-  R                 reset the camera to the scene's
-  F5                reload shaders                   F12  save a capture (EXR + PNG) of this frame
-  H                 print these hotkeys              Esc  quit
-buffers (tonemap.source; generated from the passes' debug views, a key pressed again cycles its views):
+  scroll            dolly towards / away from the target (right button held: fly speed x1.25 / step)
 )";
 
 // The buffer keys: every pass's debug views that name a key (PassDescriptor.h), in registration order.
@@ -66,15 +57,6 @@ std::map<char, std::vector<PassRegistry::View>> bufferKeys() {
   return keys;
 }
 
-std::string bufferKeyHelp() {
-  std::string out;
-  for (const auto& [key, views] : bufferKeys()) {
-    std::string names;
-    for (const auto& v : views) names += (names.empty() ? "" : " / ") + v.info.source;
-    out += concat("  ", key, "                 ", names, ": ", views.front().info.meaning, "\n");
-  }
-  return out;
-}
 
 // --keys: a character -> its GLFW key. GLFW's codes of printable keys are their US-layout ASCII (upper case).
 int keyOfCharacter(char ch) {
@@ -87,10 +69,45 @@ int keyOfCharacter(char ch) {
                    std::string("--keys: no hotkey for \"") + ch + "\" (letters, digits, [ ] , . - =)");
 }
 
+// --keys: characters, and named keys in braces: {F1} .. {F12}, {Space}, {Esc}; {Wait} presses nothing that frame.
+std::vector<int> parseKeys(const std::string& text) {
+  std::vector<int> out;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '{') {
+      out.push_back(keyOfCharacter(text[i]));
+      continue;
+    }
+    const size_t end = text.find('}', i);
+    if (end == std::string::npos) throw InputError("command line", "", "--keys: \"{\" without \"}\"");
+    const std::string name = text.substr(i + 1, end - i - 1);
+    int key = -2;
+    if (name == "Wait") key = GLFW_KEY_UNKNOWN;
+    else if (name == "Space") key = GLFW_KEY_SPACE;
+    else if (name == "Esc") key = GLFW_KEY_ESCAPE;
+    else if (name.size() >= 2 && name[0] == 'F' && std::all_of(name.begin() + 1, name.end(), ::isdigit)) {
+      const int n = std::stoi(name.substr(1));
+      if (n >= 1 && n <= 12) key = GLFW_KEY_F1 + n - 1;
+    }
+    if (key == -2)
+      throw InputError("command line", "",
+                       "--keys: unknown key {" + name + "} (named keys: {F1} .. {F12}, {Space}, {Esc}, {Wait})");
+    out.push_back(key);
+    i = end;
+  }
+  return out;
+}
+
 std::string boundText(float b) {
   if (std::isinf(b)) return "inf (no clamping)";
   if (b <= 0.0f) return "0 (all transport is residual)";
   return concat(b, " 1/m^2 (bounding radius ", 1.0 / std::sqrt(double(b)), " m)");
+}
+
+// The camera as the scene format writes it (and the scene time it was at).
+nlohmann::json cameraJson(const Camera& c, double time) {
+  auto v = [](const glm::vec3& p) { return nlohmann::json::array({p.x, p.y, p.z}); };
+  return {{"camera", {{"position", v(c.position)}, {"target", v(c.target)}, {"up", v(c.up)}, {"fov_y_deg", c.fovYDeg}}},
+          {"time", time}};
 }
 
 struct FlyCamera {
@@ -140,6 +157,8 @@ int viewCommand(int argc, char** argv) {
   int maxFrames = 0;
   std::filesystem::path captureDir = "captures";
   std::vector<int> scriptedKeys;  // --keys: pressed one per frame, before it renders
+  bool noHud = false;
+  bool accumulateStill = true;  // progressive refinement while nothing changes
   while (!args.done()) {
     const std::string a = args.next();
     if (a == "--size") {
@@ -148,8 +167,10 @@ int viewCommand(int argc, char** argv) {
     } else if (a == "--set") overrides.setFromString(args.value(a));
     else if (a == "--frames") maxFrames = args.intValue(a, 1, 1 << 30);
     else if (a == "--capture-dir") captureDir = args.value(a);
+    else if (a == "--no-hud") noHud = true;
+    else if (a == "--no-accumulate") accumulateStill = false;
     else if (a == "--keys") {
-      for (const char ch : args.value(a)) scriptedKeys.push_back(keyOfCharacter(ch));
+      for (const int key : parseKeys(args.value(a))) scriptedKeys.push_back(key);
     }
     else if (!a.empty() && a[0] == '-') throw InputError("command line", "", "unknown option " + a);
     else if (scenePath.empty()) scenePath = a;
@@ -158,17 +179,31 @@ int viewCommand(int argc, char** argv) {
   if (scenePath.empty()) throw InputError("command line", "", "view needs a SCENE.json");
   const Scene scene = loadScene(scenePath, builtinProperties());
   Settings settings = scene.render;
+  // The viewer recomputes only what a frame changes (the camera moving alone keeps the VPLs) unless told otherwise.
+  if (!settings.has("render.incremental") && !overrides.has("render.incremental"))
+    settings.set("render.incremental", true, "viewer", "");
+  // Under motion the steadiest VPLs (no VPL changes its further-bounce source from frame to frame).
+  if (!settings.has("vpl_sample.temporal") && !overrides.has("vpl_sample.temporal"))
+    settings.set("vpl_sample.temporal", "stable", "viewer", "");
   settings.merge(overrides);
   const glm::ivec2 initial = settings.getInt2("render.size");
 
   Window window(initial.x, initial.y, "manylights - " + scenePath);
   Renderer renderer(scene, settings);
   FlyCamera fly{scene.camera};
+  // The scene's clock: plays for an animated scene (Space pauses); the camera follows an animated camera until the
+  // mouse or the fly keys take it over (R gives it back).
+  double sceneTime = 0.0;
+  bool playing = scene.animated();
+  bool followCamera = scene.cameraAnimation.any();
+  double playbackSpeed = 1.0;
+  bool dragOnHud = false, wasDragging = false;
   const float sceneRadius = std::max(scene.bounds().radius(), 0.1f);
-  const std::string hotkeys = std::string(kHotkeys) + bufferKeyHelp();
+  std::string hotkeys;
   const auto keys = bufferKeys();
-  std::printf("%s", hotkeys.c_str());
-  std::fflush(stdout);
+  Hud hud(window);
+  renderer.setProgressive(accumulateStill);
+  if (noHud) hud.visible = false;
 
   bool captureRequested = false;
   Settings lastGoodSettings = settings;
@@ -192,102 +227,190 @@ int viewCommand(int argc, char** argv) {
     if (settings.getInt("ssbc.iterations") == 0) return " (ssbc.iterations is 0: K adds one)";
     return " (the bound b is inf or 0: nothing is clamped, nothing to compensate)";
   };
+  // The hotkeys, as data: the keys, what the help says, and the action (a key of the table is pressed: its action
+  // runs with that key). The printed help, the HUD's hotkey list and --keys all come from this table.
+  struct Hotkey {
+    std::vector<int> keys;
+    std::string label, help;
+    std::function<void(int key)> action;
+  };
+  std::vector<Hotkey> table;
+  auto toggle = [&](const std::string& k, std::function<std::string()> note = nullptr) {
+    return [&, k, note](int) {
+      setSetting(k, !settings.getBool(k));
+      logInfo(k, " = ", settings.getBool(k) ? "true" : "false", settings.getBool(k) && note ? note() : std::string());
+    };
+  };
+  table.push_back({{GLFW_KEY_T}, "T", "next display view (Un-tone-mapped / ACES SDR)", [&](int) {
+                     const auto& views = DisplayTransform::views();
+                     auto it = std::find(views.begin(), views.end(), settings.getEnum("tonemap.view"));
+                     const std::string next = (it == views.end() || it + 1 == views.end()) ? views.front() : *(it + 1);
+                     setSetting("tonemap.view", next);
+                     logInfo("display view: ", next);
+                   }});
+  table.push_back({{GLFW_KEY_EQUAL, GLFW_KEY_KP_ADD, GLFW_KEY_MINUS, GLFW_KEY_KP_SUBTRACT, GLFW_KEY_0}, "+ / - / 0",
+                   "exposure up / down by 0.5 EV / back to 0 (tonemap.exposure)", [&](int key) {
+                     double ev = settings.getFloat("tonemap.exposure");
+                     ev = key == GLFW_KEY_0 ? 0.0
+                                            : ev + ((key == GLFW_KEY_MINUS || key == GLFW_KEY_KP_SUBTRACT) ? -1 : 1) *
+                                                       kExposureStep;
+                     setSetting("tonemap.exposure", std::clamp(ev, -20.0, 20.0));
+                     logInfo("exposure ", settings.getFloat("tonemap.exposure"), " EV");
+                   }});
+  table.push_back({{GLFW_KEY_V}, "V", "toggle shadows in the direct pass (direct.shadows)", toggle("direct.shadows")});
+  table.push_back({{GLFW_KEY_I}, "I", "toggle indirect light from VPLs (vpl_gather.enabled)",
+                   toggle("vpl_gather.enabled", indirectNote)});
+  table.push_back({{GLFW_KEY_RIGHT_BRACKET, GLFW_KEY_LEFT_BRACKET}, "] / [", "VPL count x2 / /2 (vpl_sample.count)",
+                   [&](int key) {
+                     const PropertySpec& spec = *builtinProperties().find("vpl_sample.count");
+                     const long n = settings.getInt("vpl_sample.count");
+                     const long next = key == GLFW_KEY_RIGHT_BRACKET ? n * kVplCountFactor : n / kVplCountFactor;
+                     setSetting("vpl_sample.count", int(std::clamp(next, long(spec.minValue), long(spec.maxValue))));
+                     logInfo("vpl_sample.count = ", settings.getInt("vpl_sample.count"), indirectNote());
+                   }});
+  table.push_back({{GLFW_KEY_PERIOD, GLFW_KEY_COMMA}, ". / ,",
+                   "bound b x2 / /2 (vpl_gather.bound; \",\" from inf goes to 64, \".\" past 1e6 to inf)", [&](int key) {
+                     const double b = settings.getFloat("vpl_gather.bound");
+                     nlohmann::json next;
+                     if (key == GLFW_KEY_PERIOD) {
+                       if (std::isinf(b) || b * kBoundFactor > kBoundToInfinity) next = "inf";
+                       else next = b > 0.0 ? b * kBoundFactor : kBoundFromZero;
+                     } else {
+                       next = std::isinf(b) ? kBoundFromInfinity : b / kBoundFactor;
+                     }
+                     setSetting("vpl_gather.bound", next);
+                     logInfo("vpl_gather.bound = ", boundText(settings.getFloat("vpl_gather.bound")), indirectNote());
+                   }});
+  table.push_back({{GLFW_KEY_P}, "P",
+                   "toggle the VPLs drawn as points (vpl_overlay.show; bounce 1 yellow, 2 cyan, 3 magenta, 4 white)",
+                   toggle("vpl_overlay.show", indirectNote)});
+  table.push_back({{GLFW_KEY_K, GLFW_KEY_J}, "K / J", "bias compensation iterations +1 / -1 (ssbc.iterations, 0 - 4)",
+                   [&](int key) {
+                     const int n = std::clamp(settings.getInt("ssbc.iterations") + (key == GLFW_KEY_K ? 1 : -1), 0,
+                                              int(builtinProperties().find("ssbc.iterations")->maxValue));
+                     setSetting("ssbc.iterations", n);
+                     logInfo("ssbc.iterations = ", n, ssbcNote());
+                   }});
+  table.push_back({{GLFW_KEY_G}, "G", "VPL visibility: exact -> imperfect -> micro-rendered shadow maps (vpl_gather.visibility)",
+                   [&](int) {
+                     const std::string mode = settings.getEnum("vpl_gather.visibility");
+                     const std::string next = mode == "exact" ? "ism" : mode == "ism" ? "micro" : "exact";
+                     setSetting("vpl_gather.visibility", next);
+                     logInfo("vpl_gather.visibility = ", next, indirectNote());
+                   }});
+  table.push_back({{GLFW_KEY_X}, "X", "ISM points per map x2, 16384 wraps to 1024 (ism.points_per_map)", [&](int) {
+                     const PropertySpec& spec = *builtinProperties().find("ism.points_per_map");
+                     const int n = settings.getInt("ism.points_per_map") * 2;
+                     setSetting("ism.points_per_map", n > int(spec.maxValue) ? int(spec.minValue) : n);
+                     logInfo("ism.points_per_map = ", settings.getInt("ism.points_per_map"),
+                             hasPass("ism") ? std::string() : std::string(" (visibility is not ism: G switches to it)"));
+                   }});
+  for (const bool integrator : {true, false})
+    table.push_back({{integrator ? GLFW_KEY_Z : GLFW_KEY_Y}, integrator ? "Z" : "Y",
+                     integrator ? "media single scattering: brute <-> epipolar (media.integrator)"
+                                : "media transmittance toward the lights: avsm <-> raymarch (media.transmittance)",
+                     [&, integrator](int) {
+                       const std::string k = integrator ? "media.integrator" : "media.transmittance";
+                       const std::string next = integrator ? (settings.getEnum(k) == "brute" ? "epipolar" : "brute")
+                                                           : (settings.getEnum(k) == "avsm" ? "raymarch" : "avsm");
+                       setSetting(k, next);
+                       logInfo(k, " = ", next, scene.media.empty() ? " (the scene has no media)" : "");
+                     }});
+  table.push_back({{GLFW_KEY_R}, "R", "reset the camera to the scene's (an animated camera: follow it again)", [&](int) {
+                     fly.camera = cameraAt(scene, sceneTime);
+                     followCamera = scene.cameraAnimation.any();
+                   }});
+  table.push_back({{GLFW_KEY_SPACE}, "Space", "play / pause the scene's animation", [&](int) {
+                     playing = !playing;
+                     logInfo(playing ? "playing" : "paused", " at t = ", sceneTime, " s",
+                             scene.animated() ? "" : " (the scene has no animation)");
+                   }});
+  table.push_back({{GLFW_KEY_C}, "Shift+C", "print the camera as scene JSON (and copy it to the clipboard)", nullptr});
+  table.push_back({{GLFW_KEY_F1}, "F1", "show / hide the HUD", [&](int) {
+                     hud.visible = !hud.visible;
+                     logInfo("HUD ", hud.visible ? "shown" : "hidden");
+                   }});
+  table.push_back({{GLFW_KEY_F5}, "F5", "reload shaders", [&](int) {
+                     logInfo(renderer.reloadShaders() ? "shaders reloaded" : "shader reload failed; keeping the old ones");
+                   }});
+  table.push_back({{GLFW_KEY_F12}, "F12", "save this frame: EXR + PNG + stats + camera JSON (no HUD in them)",
+                   [&](int) { captureRequested = true; }});
+  table.push_back({{GLFW_KEY_H}, "H", "show these hotkeys on screen (and print them)", [&](int) {
+                     hud.showHotkeys = !hud.showHotkeys;
+                     std::printf("%s", hotkeys.c_str());
+                     std::fflush(stdout);
+                   }});
+  table.push_back({{GLFW_KEY_ESCAPE}, "Esc", "quit", [&](int) { window.requestClose(); }});
+  // The buffer keys, generated from the passes' debug views: a key pressed again cycles its views.
+  for (const auto& [viewKey, views] : keys) {
+    std::string names;
+    for (const auto& v : views) names += (names.empty() ? "" : " / ") + v.info.source;
+    table.push_back({{int(viewKey)}, std::string(1, viewKey), names + ": " + views.front().info.meaning, [&](int key) {
+                       const std::vector<PassRegistry::View>& list = keys.at(char(key));
+                       const std::string current = settings.getEnum("tonemap.source");
+                       size_t next = 0;
+                       for (size_t i = 0; i < list.size(); ++i)
+                         if (list[i].info.source == current) next = (i + 1) % list.size();
+                       const PassRegistry::View& view = list[next];
+                       setSetting("tonemap.source", view.info.source);
+                       std::string note;
+                       if (!hasPass(view.pass)) {
+                         if (view.pass == "ssbc") note = ssbcNote();
+                         else if (view.pass == "ism" || view.pass == "micro")
+                           note = " (visibility is not " + view.pass + ": G cycles exact, ism, micro)";
+                         else if (!hasPass("vpl_sample") && view.pass != "light_shadow" && view.pass != "direct")
+                           note = indirectNote();
+                         else note = " (pass \"" + view.pass + "\" is not in this frame: showing combined)";
+                       }
+                       logInfo("showing ", view.info.source, note);
+                     }});
+  }
+  hotkeys = std::string(kMouseHelp);
+  for (const Hotkey& h : table) {
+    hotkeys += "  " + h.label + std::string(h.label.size() < 18 ? 18 - h.label.size() : 1, ' ') + h.help + "\n";
+    hud.hotkeys.push_back({h.label, h.help});
+  }
+  hud.hotkeys.insert(hud.hotkeys.begin(), {{"mouse left / right drag", "orbit / look around (fly)"},
+                                           {"W A S D / Q E", "fly (Shift: faster)"},
+                                           {"scroll", "dolly towards / away from the target (right button held: fly speed)"}});
+  std::printf("%s", hotkeys.c_str());
+  std::fflush(stdout);
+  bool shift = false;
+  // Shift+C: the current camera as the scene's "camera" block, printed and put on the clipboard.
+  auto printCamera = [&]() {
+    const std::string text = "\"camera\": " + cameraJson(fly.camera, sceneTime)["camera"].dump();
+    std::printf("%s\n", text.c_str());
+    std::fflush(stdout);
+    window.setClipboard(text);
+    logInfo("camera copied to the clipboard");
+  };
   auto handleKey = [&](int key) {
-    if (key == GLFW_KEY_ESCAPE) window.requestClose();
-    else if (key == GLFW_KEY_H) std::printf("%s", hotkeys.c_str());
-    else if (key >= 0 && key < 128 && keys.count(char(key))) {
-      // GLFW's codes of printable keys are their US-layout ASCII (upper case), as the views' keys are.
-      const std::vector<PassRegistry::View>& views = keys.at(char(key));
-      const std::string current = settings.getEnum("tonemap.source");
-      size_t next = 0;
-      for (size_t i = 0; i < views.size(); ++i)
-        if (views[i].info.source == current) next = (i + 1) % views.size();
-      const PassRegistry::View& view = views[next];
-      setSetting("tonemap.source", view.info.source);
-      std::string note;
-      if (!hasPass(view.pass)) {
-        if (view.pass == "ssbc") note = ssbcNote();
-        else if (view.pass == "ism" || view.pass == "micro")
-          note = " (visibility is not " + view.pass + ": G cycles exact, ism, micro)";
-        else if (!hasPass("vpl_sample") && view.pass != "light_shadow" && view.pass != "direct") note = indirectNote();
-        else note = " (pass \"" + view.pass + "\" is not in this frame: showing combined)";
-      }
-      logInfo("showing ", view.info.source, note);
-    } else if (key == GLFW_KEY_K || key == GLFW_KEY_J) {
-      const int n = std::clamp(settings.getInt("ssbc.iterations") + (key == GLFW_KEY_K ? 1 : -1), 0,
-                               int(builtinProperties().find("ssbc.iterations")->maxValue));
-      setSetting("ssbc.iterations", n);
-      logInfo("ssbc.iterations = ", n, ssbcNote());
-    } else if (key == GLFW_KEY_T) {
-      const auto& views = DisplayTransform::views();
-      auto it = std::find(views.begin(), views.end(), settings.getEnum("tonemap.view"));
-      const std::string next = (it == views.end() || it + 1 == views.end()) ? views.front() : *(it + 1);
-      setSetting("tonemap.view", next);
-      logInfo("display view: ", next);
-    } else if (key == GLFW_KEY_EQUAL || key == GLFW_KEY_KP_ADD || key == GLFW_KEY_MINUS ||
-               key == GLFW_KEY_KP_SUBTRACT || key == GLFW_KEY_0) {
-      double ev = settings.getFloat("tonemap.exposure");
-      ev = key == GLFW_KEY_0 ? 0.0 : ev + ((key == GLFW_KEY_MINUS || key == GLFW_KEY_KP_SUBTRACT) ? -1 : 1) * kExposureStep;
-      setSetting("tonemap.exposure", std::clamp(ev, -20.0, 20.0));
-      logInfo("exposure ", settings.getFloat("tonemap.exposure"), " EV");
-    } else if (key == GLFW_KEY_V) {
-      setSetting("direct.shadows", !settings.getBool("direct.shadows"));
-      logInfo("direct.shadows = ", settings.getBool("direct.shadows") ? "true" : "false");
-    } else if (key == GLFW_KEY_I) {
-      setSetting("vpl_gather.enabled", !settings.getBool("vpl_gather.enabled"));
-      logInfo("vpl_gather.enabled = ", settings.getBool("vpl_gather.enabled") ? "true" : "false",
-              settings.getBool("vpl_gather.enabled") ? indirectNote() : std::string());
-    } else if (key == GLFW_KEY_RIGHT_BRACKET || key == GLFW_KEY_LEFT_BRACKET) {
-      const PropertySpec& spec = *builtinProperties().find("vpl_sample.count");
-      const long n = settings.getInt("vpl_sample.count");
-      const long next = key == GLFW_KEY_RIGHT_BRACKET ? n * kVplCountFactor : n / kVplCountFactor;
-      setSetting("vpl_sample.count", int(std::clamp(next, long(spec.minValue), long(spec.maxValue))));
-      logInfo("vpl_sample.count = ", settings.getInt("vpl_sample.count"), indirectNote());
-    } else if (key == GLFW_KEY_PERIOD || key == GLFW_KEY_COMMA) {
-      const double b = settings.getFloat("vpl_gather.bound");
-      nlohmann::json next;
-      if (key == GLFW_KEY_PERIOD) {
-        if (std::isinf(b) || b * kBoundFactor > kBoundToInfinity) next = "inf";
-        else next = b > 0.0 ? b * kBoundFactor : kBoundFromZero;
-      } else {
-        next = std::isinf(b) ? kBoundFromInfinity : b / kBoundFactor;
-      }
-      setSetting("vpl_gather.bound", next);
-      logInfo("vpl_gather.bound = ", boundText(settings.getFloat("vpl_gather.bound")), indirectNote());
-    } else if (key == GLFW_KEY_G) {
-      const std::string mode = settings.getEnum("vpl_gather.visibility");
-      const std::string next = mode == "exact" ? "ism" : mode == "ism" ? "micro" : "exact";
-      setSetting("vpl_gather.visibility", next);
-      logInfo("vpl_gather.visibility = ", next, indirectNote());
-    } else if (key == GLFW_KEY_X) {
-      const PropertySpec& spec = *builtinProperties().find("ism.points_per_map");
-      const int n = settings.getInt("ism.points_per_map") * 2;
-      setSetting("ism.points_per_map", n > int(spec.maxValue) ? int(spec.minValue) : n);
-      logInfo("ism.points_per_map = ", settings.getInt("ism.points_per_map"),
-              hasPass("ism") ? std::string() : std::string(" (visibility is not ism: G switches to it)"));
-    } else if (key == GLFW_KEY_P) {
-      setSetting("vpl_overlay.show", !settings.getBool("vpl_overlay.show"));
-      logInfo("vpl_overlay.show = ", settings.getBool("vpl_overlay.show") ? "true" : "false",
-              settings.getBool("vpl_overlay.show") ? indirectNote() : std::string());
-    } else if (key == GLFW_KEY_Z || key == GLFW_KEY_Y) {
-      const bool integrator = key == GLFW_KEY_Z;
-      const std::string k = integrator ? "media.integrator" : "media.transmittance";
-      const std::string next = integrator ? (settings.getEnum(k) == "brute" ? "epipolar" : "brute")
-                                          : (settings.getEnum(k) == "avsm" ? "raymarch" : "avsm");
-      setSetting(k, next);
-      logInfo(k, " = ", next, scene.media.empty() ? " (the scene has no media)" : "");
-    } else if (key == GLFW_KEY_R) {
-      fly.camera = scene.camera;
-    } else if (key == GLFW_KEY_F5) {
-      logInfo(renderer.reloadShaders() ? "shaders reloaded" : "shader reload failed; keeping the old ones");
-    } else if (key == GLFW_KEY_F12) {
-      captureRequested = true;
+    if (key == GLFW_KEY_C && shift) {
+      printCamera();
+      return;
     }
+    for (const Hotkey& h : table)
+      if (h.action && std::find(h.keys.begin(), h.keys.end(), key) != h.keys.end()) {
+        h.action(key);
+        return;
+      }
   };
-  window.onKey = [&](int key, int action, int) {
-    if (action == GLFW_PRESS) handleKey(key);
+  window.onKey = [&](int key, int action, int mods) {
+    shift = (mods & GLFW_MOD_SHIFT) != 0;
+    // Typing into the HUD (a settings field) is not a hotkey; F1 still hides it.
+    if (action == GLFW_PRESS && (!hud.wantsKeyboard() || key == GLFW_KEY_F1)) handleKey(key);
   };
-  window.onScroll = [&](double, double dy) { fly.dolly(std::pow(kDollyPerScrollStep, float(dy))); };
+  double flySpeedFactor = 1.0;
+  window.onScroll = [&](double, double dy) {
+    if (hud.wantsMouse()) return;
+    if (window.mouseButtonDown(GLFW_MOUSE_BUTTON_RIGHT)) {  // flying (right drag): the wheel sets the fly speed
+      flySpeedFactor = std::clamp(flySpeedFactor * std::pow(kFlySpeedPerScrollStep, dy), 1.0 / 64.0, 64.0);
+      logInfo("fly speed x", flySpeedFactor);
+      return;
+    }
+    fly.dolly(std::pow(kDollyPerScrollStep, float(dy)));
+    followCamera = false;
+  };
 
   glm::dvec2 lastCursor = window.cursorPosition();
   auto last = std::chrono::steady_clock::now();
@@ -303,9 +426,19 @@ int viewCommand(int argc, char** argv) {
     const glm::dvec2 cursor = window.cursorPosition();
     const glm::dvec2 delta = cursor - lastCursor;
     lastCursor = cursor;
-    if (window.mouseButtonDown(GLFW_MOUSE_BUTTON_LEFT)) fly.orbit(delta.x, delta.y);
-    if (window.mouseButtonDown(GLFW_MOUSE_BUTTON_RIGHT)) fly.look(delta.x, delta.y);
-    const float speed = float(kFlySpeedPerSceneRadius * sceneRadius * dt *
+    if (playing) sceneTime += std::min(dt, kMaxClockStep) * playbackSpeed;
+    if (followCamera) fly.camera = cameraAt(scene, sceneTime);
+    // A drag that starts on the HUD belongs to it (sliders, scrolling), not to the camera.
+    const bool left = window.mouseButtonDown(GLFW_MOUSE_BUTTON_LEFT), right = window.mouseButtonDown(GLFW_MOUSE_BUTTON_RIGHT);
+    if (!left && !right) dragOnHud = false;
+    else if (!wasDragging) dragOnHud = hud.wantsMouse();
+    wasDragging = left || right;
+    if (!dragOnHud) {
+      if ((left || right) && delta != glm::dvec2(0.0)) followCamera = false;
+      if (left) fly.orbit(delta.x, delta.y);
+      if (right) fly.look(delta.x, delta.y);
+    }
+    const float speed = float(kFlySpeedPerSceneRadius * sceneRadius * dt * flySpeedFactor *
                               (window.keyDown(GLFW_KEY_LEFT_SHIFT) ? 4.0 : 1.0));
     glm::vec3 move(0.0f);
     if (window.keyDown(GLFW_KEY_W)) move.z += speed;
@@ -314,7 +447,10 @@ int viewCommand(int argc, char** argv) {
     if (window.keyDown(GLFW_KEY_A)) move.x -= speed;
     if (window.keyDown(GLFW_KEY_E)) move.y += speed;
     if (window.keyDown(GLFW_KEY_Q)) move.y -= speed;
-    if (move != glm::vec3(0.0f)) fly.move(move);
+    if (move != glm::vec3(0.0f)) {
+      fly.move(move);
+      followCamera = false;
+    }
 
     const glm::ivec2 fb = window.framebufferSize();
     if (fb.x <= 0 || fb.y <= 0 || window.iconified()) {
@@ -333,7 +469,7 @@ int viewCommand(int argc, char** argv) {
     if (nextScriptedKey < scriptedKeys.size()) handleKey(scriptedKeys[nextScriptedKey++]);
     FrameTimings t;
     try {
-      t = renderer.render(fly.camera, unsigned(frames), double(frames) / 60.0);
+      t = renderer.render(fly.camera, unsigned(frames), sceneTime);
       lastGoodSettings = settings;
     } catch (const InputError& e) {
       // A combination of settings the renderer refuses (e.g. too many VPL shadow maps for one texture), reached
@@ -352,9 +488,51 @@ int viewCommand(int argc, char** argv) {
       std::strftime(name, sizeof(name), "view_%Y%m%d_%H%M%S", std::localtime(&stamp));
       writeImageOutput(captureDir / (std::string(name) + ".exr"), renderer, {});
       writeImageOutput(captureDir / (std::string(name) + ".png"), renderer, {});
-      logInfo("saved ", (captureDir / name).string(), ".exr/.png");
+      nlohmann::json stats = statsJson(scene, renderer, window, t, 1);
+      stats["accumulated_samples"] = renderer.progressive() ? renderer.accumulatedSamples() : 1;
+      writeJsonFile(captureDir / (std::string(name) + ".stats.json"), stats);
+      writeJsonFile(captureDir / (std::string(name) + ".camera.json"), cameraJson(fly.camera, sceneTime));
+      logInfo("saved ", (captureDir / name).string(), ".exr/.png/.stats.json/.camera.json");
     }
     renderer.presentToDefaultFramebuffer(fb);
+    {
+      HudState state;
+      state.settings = &settings;
+      state.timings = &t;
+      state.passes = renderer.passNames();
+      state.glRenderer = window.renderer();
+      state.size = fb;
+      if (hasPass("vpl_sample")) {
+        state.vpls = settings.getInt("vpl_sample.count");
+        state.bounces = settings.getInt("vpl_sample.bounces");
+        state.vplsPerBounce = manylight::vplCountsPerBounce(state.vpls, state.bounces);
+        state.emitterVpls = emitterVplCount(renderer.scene(), settings);
+        state.mediaVpls = mediaVplCount(renderer.scene(), settings);
+      }
+      state.accumulated = renderer.progressive() ? renderer.accumulatedSamples() : settings.getInt("render.samples");
+      state.progressive = renderer.progressive();
+      state.animated = scene.animated();
+      state.playing = playing;
+      state.time = sceneTime;
+      state.duration = scene.duration;
+      state.speed = playbackSpeed;
+      HudActions actions;
+      hud.draw(state, actions);
+      for (const auto& [key, value] : actions.settings) {
+        setSetting(key, value);
+        logInfo(key, " = ", value.dump(), " (HUD)");
+      }
+      if (actions.togglePlay) {
+        playing = !playing;
+        logInfo(playing ? "playing" : "paused", " at t = ", sceneTime, " s (HUD)");
+      }
+      if (actions.seek) sceneTime = *actions.seek;
+      if (actions.progressive) {
+        renderer.setProgressive(*actions.progressive);
+        logInfo("progressive refinement ", *actions.progressive ? "on" : "off", " (HUD)");
+      }
+      if (actions.speed) playbackSpeed = *actions.speed;
+    }
     window.swapBuffers();
     ++frames;
     titleTimer += dt;

@@ -8,7 +8,9 @@ Runs, one after the other, with the renderer's default GL platform (EGL picks th
   * scripts/bench_gather.py  at 512x512 and 1024x1024, 1024 and 4096 VPLs, 5 rounds (brute force, culling,
                              hierarchical shading, both: time, speed-up, error against brute force);
   * scripts/bench_ssbc.py    at 512x512, 5 timed frames per configuration (SSBC's cost against the gather, the
-                             hierarchical and ssbc.scale 2 integrators against brute force).
+                             hierarchical and ssbc.scale 2 integrators against brute force);
+  * scripts/bench_motion.py  at 512x512: the frame pass by pass when the camera, the light or an object moves
+                             (render.incremental) against every pass every frame.
 
 On a GPU the frames take milliseconds, so every configuration is repeated and medians are reported (on llvmpipe the
 same command takes hours: use --quick there). DIR gets one folder per benchmark (each with its tables, CSVs and
@@ -33,15 +35,17 @@ FULL = [
     ("gather_512", "bench_gather.py", ["--size", "512x512", "--counts", "1024,4096", "--repeats", "5"]),
     ("gather_1024", "bench_gather.py", ["--size", "1024x1024", "--counts", "1024,4096", "--repeats", "5"]),
     ("ssbc_512", "bench_ssbc.py", ["--size", "512x512", "--frames", "5"]),
+    ("motion_512", "bench_motion.py", ["--size", "512x512"]),
 ]
 QUICK = [
     ("gather_quick", "bench_gather.py", ["--quick"]),
     ("ssbc_quick", "bench_ssbc.py", ["--quick"]),
+    ("motion_quick", "bench_motion.py", ["--quick"]),
 ]
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="the gather and SSBC scaling benchmarks in one run (for a real GPU)")
+    ap = argparse.ArgumentParser(description="the gather, SSBC and motion benchmarks in one run (for a real GPU)")
     ap.add_argument("-o", "--output", required=True, metavar="DIR")
     ap.add_argument("--exe", default=str(DEFAULT_EXE))
     ap.add_argument("--quick", action="store_true", help="the benchmarks' smoke tests (tiny images)")

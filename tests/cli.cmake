@@ -49,6 +49,12 @@ ml_add_venv_test(cli.BenchGatherQuick cli 120 ${CMAKE_SOURCE_DIR}/scripts/bench_
                  --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/gather-quick)
 ml_add_venv_test(cli.BenchMicroQuick cli 120 ${CMAKE_SOURCE_DIR}/scripts/bench_micro.py --quick
                  --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/micro-quick)
+# Frame cost by kind of motion (scripts/bench_motion.py --quick) and temporal stability of the VPLs under a moving
+# light (scripts/report_temporal.py --quick): both run end to end on tiny sequences.
+ml_add_venv_test(cli.BenchMotionQuick cli 120 ${CMAKE_SOURCE_DIR}/scripts/bench_motion.py --quick
+                 --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/motion-quick)
+ml_add_venv_test(cli.ReportTemporalQuick cli 120 ${CMAKE_SOURCE_DIR}/scripts/report_temporal.py --quick
+                 --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/temporal-quick)
 
 # The Python tooling package scripts/mltools (size parser, tables, exit codes, the pass order from `manylights passes`,
 # the venv bootstrap of every script): standard library only, no venv, no renderer.
@@ -57,6 +63,6 @@ set_tests_properties(cli.Mltools PROPERTIES LABELS cli TIMEOUT 60)
 # Every scripts/NAME.py --help, started with the system python, finds the venv itself.
 ml_add_venv_test(cli.ScriptsHelp cli 120 ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mltools.py ScriptsHelp)
 
-# The GPU benchmark's one command (scripts/bench_gpu.py --quick: its two benchmarks' smoke tests, one report).
-ml_add_venv_test(cli.BenchGpuQuick cli 180 ${CMAKE_SOURCE_DIR}/scripts/bench_gpu.py --quick
+# The GPU benchmark's one command (scripts/bench_gpu.py --quick: its three benchmarks' smoke tests, one report).
+ml_add_venv_test(cli.BenchGpuQuick cli 300 ${CMAKE_SOURCE_DIR}/scripts/bench_gpu.py --quick
                  --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/gpu-quick)

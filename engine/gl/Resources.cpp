@@ -403,6 +403,13 @@ void VertexArray::attribute(unsigned location, const Buffer& buffer, int compone
   glVertexArrayAttribFormat(mId, location, components, GL_FLOAT, GL_FALSE, 0);
   glVertexArrayAttribBinding(mId, location, binding);
 }
+void VertexArray::attributeUint(unsigned location, const Buffer& buffer, size_t stride, size_t offset) {
+  const GLuint binding = mNextBinding++;
+  glVertexArrayVertexBuffer(mId, binding, buffer.id(), GLintptr(offset), GLsizei(stride));
+  glEnableVertexArrayAttrib(mId, location);
+  glVertexArrayAttribIFormat(mId, location, 1, GL_UNSIGNED_INT, 0);
+  glVertexArrayAttribBinding(mId, location, binding);
+}
 void VertexArray::indices(const Buffer& buffer) { glVertexArrayElementBuffer(mId, buffer.id()); }
 void VertexArray::bind() const { glBindVertexArray(mId); }
 

@@ -134,6 +134,8 @@ class VertexArray {
 
   // Float attribute `location` with `components` floats, read from `buffer` at `stride`/`offset` bytes.
   void attribute(unsigned location, const Buffer& buffer, int components, size_t stride, size_t offset);
+  // Unsigned integer attribute `location` (one uint), read as an integer (not converted to float).
+  void attributeUint(unsigned location, const Buffer& buffer, size_t stride, size_t offset);
   void indices(const Buffer& buffer);
   void bind() const;
   Handle id() const { return mId; }

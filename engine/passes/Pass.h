@@ -13,6 +13,7 @@
 #include "gl/Resources.h"
 #include "passes/PassDescriptor.h"
 #include "scene/Scene.h"
+#include "scene/ScenePose.h"
 
 namespace ml {
 
@@ -66,6 +67,12 @@ class Pass {
   // resources and publishes ByPass outputs in `resources` (valid until the next setup).
   virtual void setup(const FrameContext& context) = 0;
   virtual void execute(const FrameContext& context) = 0;
+  // Called after setup and before the frame's passes when the scene moved (animated lights, objects, media):
+  // a pass that caches what depends on them (point sets from the geometry, acceleration structures) updates it.
+  virtual void sceneMoved(const FrameContext& context, const SceneChanges& changes) {
+    (void)context;
+    (void)changes;
+  }
   // Rebuilds shader programs from disk; returns false (keeping the old ones) if any fails.
   virtual bool reloadShaders() = 0;
 };

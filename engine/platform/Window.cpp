@@ -57,6 +57,8 @@ void Window::swapBuffers() { glfwSwapBuffers(mWindow); }
 void Window::pollEvents() { glfwPollEvents(); }
 void Window::waitEvents(double timeoutSeconds) { glfwWaitEventsTimeout(timeoutSeconds); }
 bool Window::iconified() const { return glfwGetWindowAttrib(mWindow, GLFW_ICONIFIED) == GLFW_TRUE; }
+void Window::setClipboard(const std::string& text) { glfwSetClipboardString(mWindow, text.c_str()); }
+
 void Window::setTitle(const std::string& title) { glfwSetWindowTitle(mWindow, title.c_str()); }
 glm::ivec2 Window::framebufferSize() const {
   int w = 0, h = 0;

@@ -30,11 +30,14 @@ class Window final : public GlContext {
   void waitEvents(double timeoutSeconds);
   bool iconified() const;
   void setTitle(const std::string& title);
+  void setClipboard(const std::string& text);
   glm::ivec2 framebufferSize() const;
 
   bool keyDown(int glfwKey) const;
   bool mouseButtonDown(int glfwButton) const;
   glm::dvec2 cursorPosition() const;
+  // The GLFW window, for UI libraries that bind to it (the viewer's HUD).
+  GLFWwindow* handle() const { return mWindow; }
 
   // key: GLFW key code; action: GLFW_PRESS / GLFW_RELEASE / GLFW_REPEAT; mods: GLFW modifier bits.
   std::function<void(int key, int action, int mods)> onKey;

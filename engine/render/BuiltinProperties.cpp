@@ -19,6 +19,11 @@ PropertyRegistry makeRegistry() {
   r.addBool("render.resample_vpls", false,
             "with render.samples > 1, each sample draws a new VPL set (vpl_sample.seed + sample), so N samples also "
             "average N VPL sets (progressive refinement)");
+  r.addBool("render.incremental", false,
+            "recompute only what a frame's changes need: when only the camera moved (lights, objects, media and "
+            "settings as in the frame before), shadow maps, RSMs, VPLs and their visibility maps are kept and only "
+            "the passes that see the camera rerun (the viewer turns it on; off: every pass runs every frame, as "
+            "timings want)");
   r.addEnum("output.exr_pixel_type", "half", {"half", "float"}, "EXR channel type");
   const PassRegistry& passes = builtinPasses();
   for (const PassDescriptor& d : passes.all())

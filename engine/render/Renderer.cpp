@@ -66,7 +66,10 @@ CameraMatrices cameraMatrices(const Camera& camera, glm::ivec2 size, const Aabb&
   return m;
 }
 
-Renderer::Renderer(const Scene& scene, const Settings& settings) : mScene(scene), mSettings(settings) {
+Renderer::Renderer(const Scene& scene, const Settings& settings)
+    : mPosed(scene.animated() ? std::make_unique<Scene>(scene) : nullptr),
+      mScene(mPosed ? *mPosed : scene),
+      mSettings(settings) {
   if (scene.lights.size() > ML_MAX_SPOT_LIGHTS)
     throw InputError(scene.file.string(), "/lights",
                      "at most " + std::to_string(ML_MAX_SPOT_LIGHTS) + " spot lights are supported, got " +
@@ -96,12 +99,14 @@ void Renderer::buildPasses() {
 }
 
 void Renderer::setSettings(const Settings& settings) {
+  if (settings.toJson() == mSettings.toJson()) return;  // the same values: nothing to set up again
   mSettings = settings;
   if (buildFrameGraph(builtinPasses(), mScene, mSettings).key() != mGraph.key()) {
     buildPasses();
     gl::throwOnErrors("rebuilding the pass list");
   }
   mNeedsSetup = true;  // setup() runs when the settings change
+  mSettingsChanged = true;
 }
 glm::ivec2 Renderer::size() const { return mSettings.getInt2("render.size"); }
 
@@ -109,6 +114,12 @@ std::vector<std::string> Renderer::passNames() const {
   std::vector<std::string> out;
   for (const GraphPass& p : mGraph.passes) out.push_back(p.descriptor->name);
   return out;
+}
+
+const Pass* Renderer::findPass(const std::string& name) const {
+  for (size_t i = 0; i < mPasses.size(); ++i)
+    if (mGraph.passes[i].descriptor->name == name) return mPasses[i].get();
+  return nullptr;
 }
 
 bool Renderer::reloadShaders() {
@@ -224,13 +235,49 @@ FrameTimings Renderer::render(const Camera& camera, unsigned frameIndex, double 
   }
 }
 
+namespace {
+bool sameCamera(const CameraMatrices& a, const CameraMatrices& b) {
+  return a.view == b.view && a.projection == b.projection && a.width == b.width && a.height == b.height &&
+         a.nearPlane == b.nearPlane && a.farPlane == b.farPlane;
+}
+}  // namespace
+
+std::vector<bool> Renderer::cameraDependentPasses(size_t count) const {
+  std::vector<bool> perCamera(count, false);
+  std::set<std::string> cameraOutputs;
+  for (size_t i = 0; i < count; ++i) {
+    const GraphPass& gp = mGraph.passes[i];
+    bool dependent = false;
+    for (const OutputDesc& o : gp.descriptor->outputs) dependent = dependent || o.size.kind == SizeRule::Kind::Screen;
+    for (const InputDesc* in : gp.inputs) dependent = dependent || cameraOutputs.count(in->name) != 0;
+    perCamera[i] = dependent;
+    if (dependent)
+      for (const OutputDesc& o : gp.descriptor->outputs) cameraOutputs.insert(o.name);
+  }
+  return perCamera;
+}
+
 FrameTimings Renderer::renderFrame(const Camera& camera, unsigned frameIndex, double timeSeconds) {
   const auto cpuStart = std::chrono::steady_clock::now();
+  // Pose an animated scene at this frame's time; what moved decides what reruns.
+  SceneChanges changes;
+  if (mPosed) changes = poseScene(*mPosed, timeSeconds);
+  if (changes.objects) mGpuScene->updateInstances(mScene);
   mCamera = cameraMatrices(camera, size(), mGpuScene->bounds());
+  changes.camera = !mLastFrameCamera || !sameCamera(*mLastFrameCamera, mCamera);
+  mLastFrameCamera = mCamera;
   if (size() != mSetupSize) mNeedsSetup = true;
   if (allocateOutputs()) mNeedsSetup = true;
   const unsigned seed = unsigned(mSettings.getInt("render.seed"));
-  FrameContext context{mScene, *mGpuScene, mSettings, mCamera, mResources, builtinPasses(), frameIndex, timeSeconds,
+  // vpl_sample.temporal = random: a new VPL pattern every frame (the seed moved by the frame index).
+  const bool randomVpls = mSettings.getEnum("vpl_sample.temporal") == "random";
+  Settings frameSettings = mSettings;
+  if (randomVpls)
+    frameSettings.set("vpl_sample.seed",
+                      int((int64_t(mSettings.getInt("vpl_sample.seed")) + 7919 * int64_t(frameIndex)) % 2147483647), "",
+                      "vpl_sample.temporal");
+  const Settings& settings = randomVpls ? frameSettings : mSettings;
+  FrameContext context{mScene, *mGpuScene, settings, mCamera, mResources, builtinPasses(), frameIndex, timeSeconds,
                        seed};
 
   // The frame state every pass sees, uploaded once (per sample with render.samples).
@@ -240,6 +287,10 @@ FrameTimings Renderer::renderFrame(const Camera& camera, unsigned frameIndex, do
 
   gl::resetState();
   gl::resetBindings();
+  const bool fullFrame = mNeedsSetup || mSettingsChanged || changes.sceneMoved() || randomVpls ||
+                         !mSettings.getBool("render.incremental");
+  // Progressive refinement starts again when what the image shows changed.
+  const bool restartAccumulation = mNeedsSetup || mSettingsChanged || changes.any();
   if (mNeedsSetup) {
     mResources.clear();
     for (auto& [name, a] : mAllocations) {
@@ -260,12 +311,31 @@ FrameTimings Renderer::renderFrame(const Camera& camera, unsigned frameIndex, do
     mNeedsSetup = false;
     mSetupSize = size();
   }
+  if (changes.sceneMoved()) {
+    for (auto& p : mPasses) p->sceneMoved(context, changes);
+    gl::resetState();
+    gl::resetBindings();
+  }
+  mSettingsChanged = false;
+  mLastChanges = changes;
+  mLastPassesRun.clear();
   mTimer.beginFrame(mFramesRendered);
   const int samples = mSettings.getInt("render.samples");
-  if (samples > 1)
-    renderSamples(samples, frameIndex, timeSeconds, seed);
-  else
-    for (size_t i = 0; i < mPasses.size(); ++i) runPass(i, context);
+  if (mProgressive) {
+    if (restartAccumulation) mAccumulated = 0;
+    renderProgressiveSample(context, frameIndex, timeSeconds, seed);
+    mLastPassesRun = passNames();
+  } else if (samples > 1) {
+    renderSamples(samples, frameIndex, timeSeconds, seed, settings);
+    mLastPassesRun = passNames();
+  } else {
+    const std::vector<bool> perCamera = fullFrame ? std::vector<bool>() : cameraDependentPasses(mPasses.size());
+    for (size_t i = 0; i < mPasses.size(); ++i)
+      if (fullFrame || perCamera[i]) {
+        runPass(i, context);
+        mLastPassesRun.push_back(mGraph.passes[i].descriptor->name);
+      }
+  }
   mTimer.endFrame();
   ++mFramesRendered;
   if (auto t = mTimer.collect(false)) mLastTimes = std::move(t);
@@ -294,45 +364,86 @@ void Renderer::uploadView(const CameraMatrices& camera, unsigned frameIndex, dou
   mViewBlock.update(0, sizeof(view), &view);
 }
 
-void Renderer::renderSamples(int samples, unsigned frameIndex, double timeSeconds, unsigned seed) {
+namespace {
+// The projection shifted by a sub-pixel offset j (pixels): clip x += 2 jx / W · w (and y).
+CameraMatrices jittered(const CameraMatrices& c, glm::vec2 j, glm::ivec2 size) {
+  CameraMatrices out = c;
+  const glm::mat4 shift =
+      glm::translate(glm::mat4(1.0f), glm::vec3(2.0f * j.x / float(size.x), 2.0f * j.y / float(size.y), 0.0f));
+  out.projection = shift * c.projection;
+  out.viewProjection = out.projection * out.view;
+  out.inverseViewProjection = glm::inverse(out.viewProjection);
+  return out;
+}
+}  // namespace
+
+size_t Renderer::layerPassCount() const {
+  size_t n = 0;
+  for (size_t i = 0; i < mPasses.size(); ++i)
+    for (const OutputDesc& o : mGraph.passes[i].descriptor->outputs)
+      if (o.layer) n = i + 1;
+  return n;
+}
+
+std::vector<std::pair<std::string, gl::Texture*>> Renderer::layerTextures() const {
+  std::vector<std::pair<std::string, gl::Texture*>> out;
+  for (const PassRegistry::Layer& l : builtinPasses().layers())
+    if (mResources.has(l.resource)) out.emplace_back(l.resource, &mResources.get(l.resource));
+  return out;
+}
+
+void Renderer::setProgressive(bool on) {
+  if (on == mProgressive) return;
+  mProgressive = on;
+  mAccumulated = 0;
+}
+
+void Renderer::renderProgressiveSample(const FrameContext& base, unsigned frameIndex, double timeSeconds, unsigned seed) {
+  if (!mAccumulator) mAccumulator = std::make_unique<Accumulator>();
+  const size_t perSample = layerPassCount();
+  const std::vector<std::pair<std::string, gl::Texture*>> averaged = layerTextures();
+  const int k = mAccumulated;
+  const glm::ivec2 sz = size();
+  const glm::vec2 j = progressiveJitter(k, seed);
+  const CameraMatrices camera = jittered(mCamera, j, sz);
+  Settings sampleSettings = base.settings;
+  if (k > 0)
+    sampleSettings.set("vpl_sample.seed", int((int64_t(base.settings.getInt("vpl_sample.seed")) + k) % int64_t(2147483647)),
+                       "", "progressive refinement");
+  uploadView(camera, frameIndex, timeSeconds, seed);
+  const FrameContext context{mScene, *mGpuScene, sampleSettings, camera, mResources, builtinPasses(), frameIndex,
+                             timeSeconds, seed};
+  for (size_t i = 0; i < perSample; ++i) runPass(i, context);
+  mTimer.begin("progressive");
+  for (const auto& [name, texture] : averaged) {
+    mAccumulator->add(name, *texture, 1.0f, k == 0);
+    mAccumulator->resolve(name, *texture, 1.0f / float(k + 1));
+  }
+  mTimer.end();
+  ++mAccumulated;
+  uploadView(mCamera, frameIndex, timeSeconds, seed);
+  for (size_t i = perSample; i < mPasses.size(); ++i) runPass(i, base);
+}
+
+void Renderer::renderSamples(int samples, unsigned frameIndex, double timeSeconds, unsigned seed,
+                             const Settings& settings) {
   if (!mAccumulator) mAccumulator = std::make_unique<Accumulator>();
   // The passes up to the last one that writes an EXR layer run per sample; the rest (display: tonemap, overlay)
   // once, on the averages.
-  const std::vector<PassRegistry::Layer> layers = builtinPasses().layers();
-  size_t perSample = 0;
-  for (size_t i = 0; i < mPasses.size(); ++i)
-    for (const OutputDesc& o : mGraph.passes[i].descriptor->outputs)
-      if (o.layer) perSample = i + 1;
-  std::vector<std::pair<std::string, gl::Texture*>> averaged;
-  for (const PassRegistry::Layer& l : layers)
-    if (mResources.has(l.resource)) averaged.emplace_back(l.resource, &mResources.get(l.resource));
+  const size_t perSample = layerPassCount();
+  const std::vector<std::pair<std::string, gl::Texture*>> averaged = layerTextures();
   const bool resample = mSettings.getBool("render.resample_vpls");
   const int baseSeed = mSettings.getInt("vpl_sample.seed");
   // Without new VPL sets only what sees the camera changes between samples: passes that write a screen-sized
   // output or read (through any chain) what such a pass wrote. Shadow maps, RSMs, VPLs and their visibility
   // maps are rendered for the first sample only.
-  std::vector<bool> perCamera(perSample, false);
-  std::set<std::string> cameraOutputs;
-  for (size_t i = 0; i < perSample; ++i) {
-    const GraphPass& gp = mGraph.passes[i];
-    bool dependent = false;
-    for (const OutputDesc& o : gp.descriptor->outputs) dependent = dependent || o.size.kind == SizeRule::Kind::Screen;
-    for (const InputDesc* in : gp.inputs) dependent = dependent || cameraOutputs.count(in->name) != 0;
-    perCamera[i] = dependent;
-    if (dependent)
-      for (const OutputDesc& o : gp.descriptor->outputs) cameraOutputs.insert(o.name);
-  }
+  const std::vector<bool> perCamera = cameraDependentPasses(perSample);
   const glm::ivec2 sz = size();
   for (int s = 0; s < samples; ++s) {
     // The projection shifted by the sample's sub-pixel offset: clip x += 2 jx / W · w (and y).
     const glm::vec2 j = sampleJitter(s, samples, seed);
-    CameraMatrices camera = mCamera;
-    const glm::mat4 shift = glm::translate(glm::mat4(1.0f), glm::vec3(2.0f * j.x / float(sz.x),
-                                                                      2.0f * j.y / float(sz.y), 0.0f));
-    camera.projection = shift * mCamera.projection;
-    camera.viewProjection = camera.projection * camera.view;
-    camera.inverseViewProjection = glm::inverse(camera.viewProjection);
-    Settings sampleSettings = mSettings;
+    const CameraMatrices camera = jittered(mCamera, j, sz);
+    Settings sampleSettings = settings;
     if (resample)
       sampleSettings.set("vpl_sample.seed", int((int64_t(baseSeed) + s) % int64_t(2147483647)), "",
                          "render.resample_vpls");
@@ -349,7 +460,7 @@ void Renderer::renderSamples(int samples, unsigned frameIndex, double timeSecond
   for (const auto& [name, texture] : averaged) mAccumulator->resolve(name, *texture);
   mTimer.end();
   uploadView(mCamera, frameIndex, timeSeconds, seed);
-  const FrameContext context{mScene, *mGpuScene, mSettings, mCamera, mResources, builtinPasses(), frameIndex,
+  const FrameContext context{mScene, *mGpuScene, settings, mCamera, mResources, builtinPasses(), frameIndex,
                              timeSeconds, seed};
   for (size_t i = perSample; i < mPasses.size(); ++i) runPass(i, context);
 }

@@ -6,6 +6,10 @@ Aabb Scene::bounds() const {
   Aabb box;
   for (const Mesh& m : meshes)
     for (const glm::vec3& p : m.positions) box.extend(p);
+  if (!animatedBounds.empty()) {  // an animated scene's bounds cover every placement of its objects
+    box.extend(animatedBounds.lo);
+    box.extend(animatedBounds.hi);
+  }
   return box;
 }
 
@@ -22,6 +26,17 @@ bool Scene::hasEmission() const {
     const glm::vec3& e = materials[size_t(m.material)].emission;
     if (e.x > 0.0f || e.y > 0.0f || e.z > 0.0f) return true;
   }
+  return false;
+}
+
+bool Scene::animated() const {
+  if (cameraAnimation.any()) return true;
+  for (const LightAnimation& l : lightAnimations)
+    if (l.any()) return true;
+  for (const SceneObject& o : objects)
+    if (o.animation) return true;
+  for (const Medium& m : media)
+    if (m.animation) return true;
   return false;
 }
 

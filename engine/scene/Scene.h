@@ -1,7 +1,9 @@
 #pragma once
 // The scene model after loading: everything in world space, metres, linear Rec.709 RGB.
 // Objects (quads, boxes, spheres, glTF files) are flattened into world-space triangle meshes at load time so that
-// every consumer (G-buffer, shadow maps, RSM, exporters) sees exactly the same triangles.
+// every consumer (G-buffer, shadow maps, RSM, exporters) sees exactly the same triangles. An animated object's
+// meshes also keep their object-space vertices; scene/ScenePose.h places them (and the animated lights, camera
+// and media) at a time, and the GPU draws them through their object's current transform.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -10,6 +12,7 @@
 #include <glm/glm.hpp>
 
 #include "core/Properties.h"
+#include "scene/Animation.h"
 
 namespace ml {
 
@@ -34,6 +37,18 @@ struct Mesh {
   std::vector<glm::vec2> uvs;        // one per position (zeros when the source has none)
   std::vector<uint32_t> indices;     // triangles, counter-clockwise seen from the side the normal points to
   int material = 0;                  // index into Scene::materials
+  int object = -1;                   // index into Scene::objects
+  // Object space, only for meshes of animated objects (positions/normals are then the current placement).
+  std::vector<glm::vec3> objectPositions, objectNormals;
+};
+
+// One entry of the scene's "objects": the meshes it made and, when animated, its transform over time.
+struct SceneObject {
+  std::string name;
+  std::string jsonPath;  // "/objects/<i>", for messages
+  size_t firstMesh = 0, meshCount = 0;
+  std::optional<TransformTrack> animation;
+  glm::mat4 current{1.0f};  // animated: object -> world at the posed time; static: identity (meshes are baked)
 };
 
 struct Camera {
@@ -83,6 +98,9 @@ struct Medium {
   glm::vec3 albedo{0.8f};
   float g = 0.0f;
   DensityGrid grid;
+  // Animated media: grid.indexToWorld = transform(t) · gridToObject (the VDB's own index-to-object transform).
+  glm::mat4 gridToObject{1.0f};
+  std::optional<TransformTrack> animation;
 };
 
 struct Aabb {
@@ -102,11 +120,22 @@ struct Scene {
   std::vector<SpotLight> lights;
   std::vector<Medium> media;
   Settings render;  // the scene's "render" block, validated against the registry
+  std::vector<SceneObject> objects;           // parallel to the JSON's "objects"
+  std::vector<LightAnimation> lightAnimations;  // parallel to lights
+  CameraAnimation cameraAnimation;
+  Camera baseCamera;            // the camera as written (camera = it posed at the current time)
+  std::vector<SpotLight> baseLights;
+  double duration = 0.0;        // s, the top-level "duration" (0: none given)
+  uint64_t geometryVersion = 0;  // grows whenever a mesh moves (passes that cache geometry compare it)
+  // Bounds over the whole animation (animated objects sampled over their keys), so depth ranges and the scene
+  // diameter do not change from frame to frame.
+  Aabb animatedBounds;
 
   explicit Scene(const PropertyRegistry& registry) : render(registry) {}
   Aabb bounds() const;
   size_t triangleCount() const;
   bool hasEmission() const;
+  bool animated() const;
 };
 
 }  // namespace ml

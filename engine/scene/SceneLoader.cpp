@@ -1,5 +1,6 @@
 #include "scene/SceneLoader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -9,6 +10,7 @@
 #include "core/Log.h"
 #include "scene/GltfLoader.h"
 #include "scene/Scatter.h"
+#include "scene/ScenePose.h"
 #include "scene/Shapes.h"
 #include "scene/VdbLoader.h"
 
@@ -42,6 +44,99 @@ glm::vec3 positiveVec3(const JsonReader& r) {
   return v;
 }
 
+// A transform object as a TransformValue (the rotation as a quaternion), for animation keys.
+TransformValue parseTransformValue(const JsonReader& t) {
+  t.allowOnlyKeys({"translate", "rotate_deg", "scale"});
+  TransformValue v;
+  v.translate = t.vec3("translate", glm::vec3(0.0f));
+  if (auto r = t.find("rotate_deg")) {
+    const glm::vec4 a = r->asVec4();
+    const glm::vec3 axis(a);
+    if (!(glm::length(axis) > 0.0f)) r->fail("rotation axis (the first 3 numbers) must not be zero");
+    v.rotation = glm::angleAxis(glm::radians(a.w), glm::normalize(axis));
+  }
+  if (auto s = t.find("scale")) {
+    if (s->isNumber())
+      v.scale = glm::vec3(float(s->asPositive()));
+    else if (s->isArray() && s->json().size() == 3)
+      v.scale = positiveVec3(*s);
+    else
+      s->fail("expected a positive number or 3 positive numbers");
+  }
+  return v;
+}
+
+// One animated property: {"keys": [{"time": s, "value": V}, ...], "interpolation": "linear" | "step", "loop": b}.
+template <class T, class ParseValue>
+Track<T> parseTrack(const JsonReader& p, ParseValue parseValue) {
+  p.allowOnlyKeys({"keys", "interpolation", "loop"});
+  Track<T> track;
+  const JsonReader keys = p.at("keys");
+  keys.requireArray();
+  if (keys.size() == 0) keys.fail("an animated property needs at least one key");
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const JsonReader k = keys.at(i);
+    k.allowOnlyKeys({"time", "value"});
+    const JsonReader time = k.at("time");
+    const double t = time.asNumber(-1e9, 1e9);
+    if (!track.times.empty() && !(t > track.times.back()))
+      time.fail("key times must increase strictly (previous key at " + formatNumber(track.times.back()) +
+                " s, this one at " + formatNumber(t) + " s)");
+    track.times.push_back(t);
+    track.values.push_back(parseValue(k.at("value")));
+  }
+  if (auto i = p.find("interpolation"))
+    track.interpolation = i->asEnum({"linear", "step"}) == "step" ? Interpolation::Step : Interpolation::Linear;
+  if (auto l = p.find("loop")) track.loop = l->asBool();
+  return track;
+}
+
+// An "animation" block: only the properties in `movable` may appear; each is handed to `parse`.
+template <class Parse>
+void parseAnimationBlock(const JsonReader& a, const std::vector<std::string>& movable, const char* what,
+                         Parse parse) {
+  a.requireObject();
+  for (const std::string& key : a.keys()) {
+    if (std::find(movable.begin(), movable.end(), key) == movable.end()) {
+      std::string list;
+      for (const auto& m : movable) list += (list.empty() ? "" : ", ") + m;
+      a.at(key).fail(std::string("\"") + key + "\" of " + what + " cannot be animated (animatable: " + list + ")");
+    }
+    parse(key, a.at(key));
+  }
+}
+
+glm::vec3 intensityValue(const JsonReader& v) {
+  const glm::vec3 i = v.asVec3();
+  for (size_t k = 0; k < 3; ++k) {
+    if (i[int(k)] < 0.0f) v.at(k).fail("intensity must be >= 0");
+    if (v.at(k).asNumber() > kMaxLightValue)
+      v.at(k).fail("intensity must be at most 1e30 (the frame's 32-bit floats would overflow), got " +
+                   formatNumber(v.at(k).asNumber()));
+  }
+  return i;
+}
+
+float fovValue(const JsonReader& fov) {
+  const double f = fov.asNumber();
+  if (!(f > 0.0 && f < 180.0)) fov.fail("field of view must be in (0, 180) degrees, got " + formatNumber(f));
+  return float(f);
+}
+
+// The "animation" of an object or a medium (its transform only); an animated transform excludes a static one.
+std::optional<TransformTrack> parseTransformAnimation(const JsonReader& element, const std::string& what) {
+  std::optional<TransformTrack> track;
+  if (auto a = element.find("animation")) {
+    parseAnimationBlock(*a, {"transform"}, what.c_str(), [&](const std::string&, const JsonReader& p) {
+      track = parseTrack<TransformValue>(p, parseTransformValue);
+    });
+    if (track && element.has("transform"))
+      element.at("transform").fail(what + " with an animated transform takes it from its keys: give \"transform\" "
+                                   "or animation/transform, not both");
+  }
+  return track;
+}
+
 glm::mat4 parseTransform(const JsonReader& t) {
   t.allowOnlyKeys({"translate", "rotate_deg", "scale"});
   const glm::vec3 translate = t.vec3("translate", glm::vec3(0.0f));
@@ -72,7 +167,7 @@ class SceneParser {
 
   void parse(const Json& json) {
     const JsonReader root(json, mFileName);
-    root.allowOnlyKeys({"version", "camera", "materials", "objects", "lights", "media", "render"});
+    root.allowOnlyKeys({"version", "camera", "materials", "objects", "lights", "media", "render", "duration"});
     if (auto v = root.find("version")) {
       const int version = v->asInt(-1000000, 1000000);
       if (version != kSceneFormatVersion)
@@ -94,21 +189,37 @@ class SceneParser {
       for (size_t i = 0; i < m->size(); ++i) parseMedium(m->at(i), i);
     }
     if (auto r = root.find("render")) mScene.render.setFromJson(r->json(), mFileName, r->path(), "render");
+    if (auto d = root.find("duration")) mScene.duration = d->asNumber(0.0, 1e9);
+    mScene.baseCamera = mScene.camera;
+    mScene.baseLights = mScene.lights;
+    mScene.lightAnimations.resize(mScene.lights.size());
+    if (mScene.animated()) {
+      computeAnimatedBounds(mScene);
+      poseScene(mScene, 0.0);
+      mScene.camera = cameraAt(mScene, 0.0);
+    }
   }
 
  private:
   void parseCamera(const JsonReader& c) {
-    c.allowOnlyKeys({"position", "target", "up", "fov_y_deg"});
+    c.allowOnlyKeys({"position", "target", "up", "fov_y_deg", "animation"});
     Camera& cam = mScene.camera;
     cam.position = c.at("position").asVec3();
     cam.target = c.at("target").asVec3();
     const JsonReader up = c.at("up");
     cam.up = up.asVec3();
-    const JsonReader fov = c.at("fov_y_deg");
-    const double f = fov.asNumber();
-    if (!(f > 0.0 && f < 180.0))
-      fov.fail("field of view must be in (0, 180) degrees, got " + formatNumber(f));
-    cam.fovYDeg = float(f);
+    cam.fovYDeg = fovValue(c.at("fov_y_deg"));
+    if (auto a = c.find("animation")) {
+      CameraAnimation& anim = mScene.cameraAnimation;
+      parseAnimationBlock(*a, {"position", "target", "fov_y_deg"}, "the camera", [&](const std::string& key,
+                                                                                       const JsonReader& p) {
+        if (key == "fov_y_deg")
+          anim.fovYDeg = parseTrack<float>(p, fovValue);
+        else
+          (key == "position" ? anim.position : anim.target) =
+              parseTrack<glm::vec3>(p, [](const JsonReader& v) { return v.asVec3(); });
+      });
+    }
     const glm::vec3 view = cam.target - cam.position;
     if (!(glm::length(view) > 0.0f)) c.at("target").fail("camera target must differ from its position");
     if (!(glm::length(cam.up) > 0.0f)) up.fail("up vector must not be zero");
@@ -155,7 +266,7 @@ class SceneParser {
   void parseObject(const JsonReader& o, size_t index) {
     o.requireObject();
     const std::string type = o.at("type").asEnum({"quad", "box", "sphere", "scatter", "gltf"});
-    const std::vector<std::string> common = {"type", "material", "transform", "name"};
+    const std::vector<std::string> common = {"type", "material", "transform", "name", "animation"};
     auto allow = [&](std::initializer_list<const char*> extra) {
       std::vector<std::string> keys = common;
       keys.insert(keys.end(), extra.begin(), extra.end());
@@ -173,8 +284,27 @@ class SceneParser {
       allow({"file"});
 
     const std::string name = o.string("name", "objects/" + std::to_string(index));
+    SceneObject object;
+    object.name = name;
+    object.jsonPath = o.path();
+    object.firstMesh = mScene.meshes.size();
+    object.animation = parseTransformAnimation(o, "an object");
     glm::mat4 transform(1.0f);
     if (auto t = o.find("transform")) transform = parseTransform(*t);
+    // Animated objects keep object-space vertices; poseScene places them.
+    const auto finish = [&] {
+      object.meshCount = mScene.meshes.size() - object.firstMesh;
+      for (size_t k = object.firstMesh; k < mScene.meshes.size(); ++k) {
+        Mesh& m = mScene.meshes[k];
+        m.object = int(mScene.objects.size());
+        if (object.animation) {
+          m.objectPositions = m.positions;
+          m.objectNormals = m.normals;
+          m.objectNormals.resize(m.positions.size(), glm::vec3(0.0f, 0.0f, 1.0f));
+        }
+      }
+      mScene.objects.push_back(std::move(object));
+    };
 
     if (type == "gltf") {
       GltfLoadOptions options;
@@ -189,6 +319,7 @@ class SceneParser {
       } catch (const InputError& e) {
         f.fail(e.what());
       }
+      finish();
       return;
     }
 
@@ -213,6 +344,7 @@ class SceneParser {
     mesh.material = material;
     transformMesh(mesh, transform);
     mScene.meshes.push_back(std::move(mesh));
+    finish();
   }
 
   // `scatter`: `count` copies of `shape` (sphere | box) with centres uniform in [region_min, region_max] and
@@ -244,7 +376,7 @@ class SceneParser {
   }
 
   void parseMedium(const JsonReader& m, size_t index) {
-    m.allowOnlyKeys({"name", "vdb", "grid", "transform", "sigma_t_scale", "albedo", "g", "convert"});
+    m.allowOnlyKeys({"name", "vdb", "grid", "transform", "sigma_t_scale", "albedo", "g", "convert", "animation"});
     Medium medium;
     medium.name = m.string("name", "media/" + std::to_string(index));
     const JsonReader vdb = m.at("vdb");
@@ -268,6 +400,7 @@ class SceneParser {
       if (!(v > -1.0 && v < 1.0)) g->fail("g (Henyey-Greenstein anisotropy) must be in (-1, 1), got " + formatNumber(v));
       medium.g = float(v);
     }
+    medium.animation = parseTransformAnimation(m, "a medium");
     const glm::mat4 objectToWorld = m.has("transform") ? parseTransform(m.at("transform")) : glm::mat4(1.0f);
     VdbSource source;
     source.file = medium.vdb;
@@ -276,13 +409,14 @@ class SceneParser {
     source.sceneFile = mFileName;
     source.jsonPath = m.path();
     medium.grid = loadDensityGrid(source);
+    medium.gridToObject = medium.grid.indexToWorld;
     medium.grid.indexToWorld = objectToWorld * medium.grid.indexToWorld;
     mScene.media.push_back(std::move(medium));
   }
 
   void parseLight(const JsonReader& l, size_t index) {
     l.allowOnlyKeys({"type", "name", "position", "direction", "target", "intensity", "cutoff_angle_deg",
-                     "beam_width_deg"});
+                     "beam_width_deg", "animation"});
     l.at("type").asEnum({"spot"});
     SpotLight light;
     light.name = l.string("name", "lights/" + std::to_string(index));
@@ -300,14 +434,23 @@ class SceneParser {
       if (!(glm::length(d) > 0.0f)) target->fail("target must differ from the light's position");
       light.direction = glm::normalize(d);
     }
-    const JsonReader intensity = l.at("intensity");
-    light.intensity = intensity.asVec3();
-    for (size_t k = 0; k < 3; ++k) {
-      if (light.intensity[int(k)] < 0.0f) intensity.at(k).fail("intensity must be >= 0");
-      if (intensity.at(k).asNumber() > kMaxLightValue)
-        intensity.at(k).fail("intensity must be at most 1e30 (the frame's 32-bit floats would overflow), got " +
-                             formatNumber(intensity.at(k).asNumber()));
+    light.intensity = intensityValue(l.at("intensity"));
+    LightAnimation anim;
+    if (target) anim.staticTarget = target->asVec3();
+    if (auto a = l.find("animation")) {
+      const auto vec3 = [](const JsonReader& v) { return v.asVec3(); };
+      parseAnimationBlock(*a, {"position", "direction", "target", "intensity"}, "a light",
+                          [&](const std::string& key, const JsonReader& p) {
+                            if (key == "position") anim.position = parseTrack<glm::vec3>(p, vec3);
+                            else if (key == "direction") anim.direction = parseTrack<glm::vec3>(p, vec3);
+                            else if (key == "target") anim.target = parseTrack<glm::vec3>(p, vec3);
+                            else anim.intensity = parseTrack<glm::vec3>(p, intensityValue);
+                          });
+      if (anim.direction && anim.target)
+        a->at("target").fail("animate either \"direction\" or \"target\", not both");
     }
+    mScene.lightAnimations.resize(index);
+    mScene.lightAnimations.push_back(std::move(anim));
     const JsonReader cutoff = l.at("cutoff_angle_deg");
     const double c = cutoff.asNumber();
     if (!(c > 0.0 && c <= kMaxCutoffDeg))

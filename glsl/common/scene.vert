@@ -1,7 +1,9 @@
 #version 450 core
-// World-space scene vertices (meshes are baked at load time) through one view-projection; used by every pass
+// Scene vertices placed in world space (common/instances.glsl) through one view-projection; used by every pass
 // that rasterises the scene with ordinary perspective (gbuffer, rsm).
-layout(location = 0) in vec3 aPosition;  // world space (meshes are baked at load time)
+#include "common/instances.glsl"
+
+layout(location = 0) in vec3 aPosition;  // world space (static meshes) or object space (animated ones)
 layout(location = 1) in vec3 aNormal;
 layout(location = 2) in vec2 aUv;
 
@@ -12,8 +14,8 @@ layout(location = 1) out vec3 vNormal;
 layout(location = 2) out vec2 vUv;
 
 void main() {
-  vPosition = aPosition;
-  vNormal = aNormal;
+  vPosition = instancePosition(aPosition);
+  vNormal = instanceNormal(aNormal);
   vUv = aUv;
-  gl_Position = uViewProjection * vec4(aPosition, 1.0);
+  gl_Position = uViewProjection * vec4(vPosition, 1.0);
 }

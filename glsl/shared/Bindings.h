@@ -18,6 +18,7 @@
 #define ML_BINDING_MICRO_NODES 8    // micro's point hierarchy (shared/Micro.h)
 #define ML_BINDING_MICRO_FRONTIER 9 // micro's subtree roots (uint node indices)
 #define ML_BINDING_MICRO_TRIANGLES 10 // micro's leaf sub-triangles (three vec4 corners each)
+#define ML_BINDING_INSTANCES 11     // GpuScene's per-mesh transforms (common/instances.glsl), bound by its draws
 
 // ---- Texture units ----
 #define ML_UNIT_GBUFFER_POSITION 0

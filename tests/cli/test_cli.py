@@ -194,6 +194,69 @@ class Capture(unittest.TestCase):
             self.assertIn("gpu_ms.direct", rows[0])
 
 
+    def test_sequence_of_an_animated_scene_with_mp4(self):
+        """A capture "sequence" of the shipped animated scene: numbered frames at each time step, their times in
+        timings.csv, an H.264 yuv420p MP4 of as many frames; render.incremental gives the same frames."""
+        with tempfile.TemporaryDirectory() as tmp:
+            scene_rel = os.path.relpath(os.path.join(SRC, "scenes", "cornell_spot_motion.json"), tmp)
+            body = {"scene": scene_rel,
+                    "settings": {"render.size": [33, 25], "vpl_sample.count": 64, "vpl_sample.bounces": 1},
+                    "outputs": ["exr"], "layers": ["combined"],
+                    "sequence": {"from": 0.0, "to": 1.0, "fps": 3}}
+            cap = os.path.join(tmp, "seq.json")
+            with open(cap, "w") as f:
+                json.dump(body, f)
+            out = os.path.join(tmp, "out")
+            r = run("capture", cap, "-o", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            names = sorted(n for n in os.listdir(out) if n.endswith(".exr"))
+            self.assertEqual(names, ["frame_0000.exr", "frame_0001.exr", "frame_0002.exr"])
+            self.assertTrue(os.path.exists(os.path.join(out, "frame_0002.png")))
+            with open(os.path.join(out, "timings.csv")) as f:
+                rows = [line.split(",") for line in f.read().strip().splitlines()]
+            self.assertEqual(rows[0][:3], ["name", "frame", "time"])
+            self.assertEqual([round(float(row[2]), 4) for row in rows[1:]], [0.0, 0.3333, 0.6667])
+            video = os.path.join(out, "frame.mp4")
+            self.assertTrue(os.path.exists(video))
+            probe = subprocess.run(["ffprobe", "-v", "error", "-select_streams", "v:0", "-count_frames",
+                                    "-show_entries", "stream=codec_name,pix_fmt,nb_read_frames,width,height",
+                                    "-of", "json", video], capture_output=True, text=True)
+            self.assertEqual(probe.returncode, 0, probe.stderr)
+            stream = json.loads(probe.stdout)["streams"][0]
+            self.assertEqual((stream["codec_name"], stream["pix_fmt"]), ("h264", "yuv420p"))
+            self.assertEqual(int(stream["nb_read_frames"]), 3)
+            self.assertEqual((stream["width"], stream["height"]), (34, 26))  # padded to even sizes for 4:2:0
+            # The same sequence rendered incrementally: the same pixels.
+            body["settings"]["render.incremental"] = True
+            body["sequence"]["mp4"] = False
+            with open(cap, "w") as f:
+                json.dump(body, f)
+            inc = os.path.join(tmp, "inc")
+            r = run("capture", cap, "-o", inc)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            for n in names:
+                c = run("compare", os.path.join(inc, n), os.path.join(out, n), "--layer", "combined")
+                self.assertEqual(c.returncode, 0, c.stderr)
+                self.assertEqual(json.loads(c.stdout)["rmse"], 0.0, n)
+
+    def test_render_at_a_time(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            scene = os.path.join(SRC, "scenes", "cornell_spot_circling.json")
+            outs = []
+            for t in ("0", "1", "4"):
+                outs.append(os.path.join(tmp, t + ".exr"))
+                r = run("render", scene, "-o", outs[-1], "--size", "24x24", "--time", t,
+                        "--set", "vpl_sample.count=32", "--set", "vpl_sample.bounces=1")
+                self.assertEqual(r.returncode, 0, r.stderr)
+            differ = json.loads(run("compare", outs[1], outs[0], "--layer", "combined").stdout)["rmse"]
+            same = json.loads(run("compare", outs[2], outs[0], "--layer", "combined").stdout)["rmse"]
+            self.assertGreater(differ, 1e-3)  # the light moved by a quarter circle
+            self.assertEqual(same, 0.0)       # it loops with a 4 s period
+            r = run("render", scene, "-o", os.path.join(tmp, "x.exr"), "--time", "soon")
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("--time", r.stderr)
+
+
 class Determinism(unittest.TestCase):
     """Bit-identical EXRs: the same command twice; EGL and OSMesa; a capture's frames in either order."""
 
@@ -349,6 +412,135 @@ class Viewer(unittest.TestCase):
         bad = subprocess.run([EXE, "view", scene, "--keys", "~"], capture_output=True, text=True, timeout=60)
         self.assertEqual(bad.returncode, 2, bad.stderr)
         self.assertIn("--keys", bad.stderr)
+
+    def test_animated_scene_plays_and_named_keys(self):
+        """An animated scene plays in the viewer; {Space} pauses it, {F12} saves the frame, a bad {Name} is exit 2."""
+        if shutil.which("xvfb-run") is None:
+            self.fail("xvfb-run is missing (scripts/deps-debian.txt installs xvfb)")
+        scene = os.path.join(SRC, "scenes", "cornell_spot_motion.json")
+        with tempfile.TemporaryDirectory() as tmp:
+            r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 640x480x24", EXE, "view", scene, "--frames", "4",
+                                "--size", "48x48", "--set", "vpl_sample.count=64", "--set", "vpl_sample.bounces=1",
+                                "--capture-dir", tmp, "--keys", "{Space}{F12}"],
+                               capture_output=True, text=True, timeout=300)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            self.assertIn("paused at t = ", r.stderr)
+            self.assertTrue(any(n.endswith(".png") for n in os.listdir(tmp)), r.stderr)
+        bad = subprocess.run([EXE, "view", scene, "--keys", "{F13}"], capture_output=True, text=True, timeout=60)
+        self.assertEqual(bad.returncode, 2, bad.stderr)
+        self.assertIn("{F13}", bad.stderr)
+
+    def test_hud_driven_by_xdotool(self):
+        """The viewer driven as a person would (xdotool under xvfb-run): mouse look, W held, a click on the HUD's
+        "indirect light" checkbox, F1 (HUD off), F12, F1 (HUD on), an X screenshot, Esc. The click turned indirect
+        light off; the F12 EXR equals the headless render of the same camera and settings within the golden
+        tolerance; the X screenshot (the same still frame, with the HUD) shows the HUD where it is (it differs from
+        the F12 image there) and equals the F12 image elsewhere."""
+        for tool in ("xvfb-run", "xdotool", "ffmpeg"):
+            if shutil.which(tool) is None:
+                self.fail(f"{tool} is missing (scripts/deps-debian.txt installs it)")
+        scene = os.path.join(SRC, "scenes", "cornell_spot.json")
+        with tempfile.TemporaryDirectory() as tmp:
+            driver = os.path.join(tmp, "drive.sh")
+            with open(driver, "w") as f:
+                f.write(f"""#!/bin/bash
+set -u
+"{EXE}" view "{scene}" --size 480x360 --no-accumulate --set vpl_sample.count=64 --set vpl_sample.bounces=1 \\
+    --capture-dir "{tmp}/shots" > "{tmp}/view.out" 2> "{tmp}/view.err" &
+pid=$!
+win=$(xdotool search --sync --onlyvisible --name manylights | head -1)
+sleep 4
+xdotool mousemove --window $win 200 150 mousedown 3 sleep 0.5 mousemove --window $win 215 155 sleep 0.5 mouseup 3
+xdotool keydown --window $win w; sleep 1.5; xdotool keyup --window $win w
+xdotool mousemove --window $win 25 44 click 1
+# Wait for what each step says it did (frames take seconds on a loaded machine), not for fixed times.
+waitfor() {{ for i in $(seq 1 240); do grep -q "$1" "{tmp}/view.err" && return 0; sleep 0.5; done; return 1; }}
+waitfor "vpl_gather.enabled = false (HUD)"
+sleep 3
+xdotool key --window $win F1
+waitfor "HUD hidden"
+xdotool key --window $win F12
+for i in $(seq 1 240); do ls "{tmp}"/shots/*.camera.json > /dev/null 2>&1 && break; sleep 0.5; done
+xdotool key --window $win F1
+waitfor "HUD shown"
+sleep 8  # a frame with the HUD on (the frames after F12 are the same still frame)
+eval $(xdotool getwindowgeometry --shell $win)
+ffmpeg -loglevel error -y -f x11grab -video_size 480x360 -i "$DISPLAY+$X,$Y" -frames:v 1 "{tmp}/screen.png"
+xdotool key --window $win Escape
+wait $pid
+echo "viewer exit $?"
+""")
+            os.chmod(driver, 0o755)
+            r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 640x480x24", driver], capture_output=True, text=True,
+                               timeout=300)
+            with open(os.path.join(tmp, "view.err")) as f:
+                err = f.read()
+            self.assertIn("viewer exit 0", r.stdout, r.stdout + r.stderr + err)
+            self.assertIn("vpl_gather.enabled = false (HUD)", err)
+            self.assertIn("HUD hidden", err)
+            shots = sorted(os.listdir(os.path.join(tmp, "shots")))
+            stems = {n.split(".")[0] for n in shots}
+            self.assertEqual(len(stems), 1, shots)
+            stem = os.path.join(tmp, "shots", stems.pop())
+            for ext in (".exr", ".png", ".stats.json", ".camera.json"):
+                self.assertTrue(os.path.exists(stem + ext), ext)
+            with open(stem + ".camera.json") as f:
+                camera = json.load(f)["camera"]
+            with open(stem + ".stats.json") as f:
+                settings = json.load(f)["settings"]
+            self.assertFalse(settings["vpl_gather.enabled"])
+            self.assertNotEqual(camera["position"], [0, 1, 3.9], "the mouse and W did not move the camera")
+            # The headless render of that camera and those settings.
+            cap = os.path.join(tmp, "same.json")
+            with open(cap, "w") as f:
+                json.dump({"scene": scene, "settings": settings, "outputs": ["exr", "png"],
+                           "frames": [{"name": "same", "camera": camera}]}, f)
+            r = run("capture", cap, "-o", os.path.join(tmp, "headless"))
+            self.assertEqual(r.returncode, 0, r.stderr)
+            c = run("compare", stem + ".exr", os.path.join(tmp, "headless", "same.exr"), "--layer", "combined")
+            self.assertEqual(c.returncode, 0, c.stderr)
+            self.assertLessEqual(json.loads(c.stdout)["relmse"], 1e-4)
+
+            def psnr(a, b, crop):
+                p = subprocess.run(["ffmpeg", "-hide_banner", "-i", a, "-i", b, "-lavfi",
+                                    f"[0:v]crop={crop}[x];[1:v]crop={crop}[y];[x][y]psnr", "-f", "null", "-"],
+                                   capture_output=True, text=True)
+                self.assertEqual(p.returncode, 0, p.stderr)
+                line = [l for l in p.stderr.splitlines() if "PSNR" in l][-1]
+                value = line.split("average:")[1].split()[0]
+                return float("inf") if value == "inf" else float(value)
+            screen, still = os.path.join(tmp, "screen.png"), stem + ".png"
+            hud = psnr(screen, still, "250:150:8:8")         # the controls panel, top left
+            rest = psnr(screen, still, "150:140:16:205")     # bottom left: neither panel covers it
+            self.assertLess(hud, 20.0, "the X screenshot shows no HUD where it should be")
+            self.assertGreater(rest, 40.0, "outside the HUD the window should show the frame F12 saved")
+
+    def test_progressive_refinement_equals_render_accumulate(self):
+        """A still viewer accumulates a sample a frame (new jitter, new VPLs): its F12 after 4 frames equals
+        `render --accumulate 4`, and differs from one sample."""
+        if shutil.which("xvfb-run") is None:
+            self.fail("xvfb-run is missing (scripts/deps-debian.txt installs xvfb)")
+        scene = os.path.join(SRC, "scenes", "cornell_spot.json")
+        common = ["--set", "vpl_sample.count=32", "--set", "vpl_sample.bounces=1"]
+        with tempfile.TemporaryDirectory() as tmp:
+            r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 640x480x24", EXE, "view", scene, "--frames", "4",
+                                "--size", "64x64", "--no-hud", "--capture-dir", tmp, "--keys", "{Wait}{Wait}{Wait}{F12}",
+                                *common], capture_output=True, text=True, timeout=300)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            shot = [n for n in os.listdir(tmp) if n.endswith(".exr")]
+            self.assertEqual(len(shot), 1, os.listdir(tmp))
+            with open(os.path.join(tmp, shot[0].replace(".exr", ".stats.json"))) as f:
+                self.assertEqual(json.load(f)["accumulated_samples"], 4)
+            for n in (1, 4):
+                r = run("render", scene, "-o", os.path.join(tmp, f"acc{n}.exr"), "--size", "64x64", "--accumulate", str(n),
+                        *common)
+                self.assertEqual(r.returncode, 0, r.stderr)
+            same = json.loads(run("compare", os.path.join(tmp, shot[0]), os.path.join(tmp, "acc4.exr"),
+                                  "--layer", "combined").stdout)
+            self.assertLessEqual(same["relmse"], 1e-6)
+            one = json.loads(run("compare", os.path.join(tmp, "acc1.exr"), os.path.join(tmp, "acc4.exr"),
+                                 "--layer", "combined").stdout)
+            self.assertGreater(one["relmse"], 1e-5, "four samples should differ from one")
 
     def test_survives_1x1_minimise_and_unmap(self):
         """Driven by xdotool as a person would: the window resized to 1x1 (the frame renders at 1x1), a minimise

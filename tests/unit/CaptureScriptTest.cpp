@@ -197,6 +197,44 @@ TEST(CaptureScript, SweepValueTags) {
             "f__direct.shadow_bias=0.25__direct.shadows=false__render.size=64x32__tonemap.view=ACES_SDR");
 }
 
+TEST(CaptureScript, SequenceFramesAtEachTimeStepNumbered) {
+  CaptureDir dir;
+  const json j = {{"scene", "scene.json"}, {"outputs", {"exr"}},
+                  {"sequence", {{"from", 0.5}, {"to", 1.5}, {"fps", 4}, {"name", "orbit"}}}};
+  const CaptureScript s = load(dir.writeJson("capture.json", j));
+  ASSERT_TRUE(s.sequence);
+  ASSERT_EQ(s.frames.size(), 4u);  // 0.5, 0.75, 1.0, 1.25: "to" itself is not a frame
+  EXPECT_EQ(s.frames[0].name, "orbit_0000");
+  EXPECT_EQ(s.frames[3].name, "orbit_0003");
+  EXPECT_DOUBLE_EQ(*s.frames[3].time, 1.25);
+  // The MP4 is made from PNGs: png joins the outputs.
+  EXPECT_NE(std::find(s.frames[0].outputs.begin(), s.frames[0].outputs.end(), "png"), s.frames[0].outputs.end());
+  const json noVideo = {{"scene", "scene.json"}, {"outputs", {"exr"}},
+                        {"sequence", {{"from", 0}, {"to", 1}, {"fps", 2}, {"mp4", false}}}};
+  const CaptureScript n = load(dir.writeJson("capture2.json", noVideo));
+  EXPECT_EQ(n.frames[0].outputs, std::vector<std::string>{"exr"});
+  EXPECT_EQ(n.frames[1].name, "frame_0001");
+}
+
+TEST(CaptureScriptErrors, BadSequences) {
+  CaptureDir dir;
+  InputError e = expectLoadError(dir, script(json::array({json::object()}),
+                                             {{"sequence", {{"from", 0}, {"to", 1}, {"fps", 2}}}}));
+  EXPECT_EQ(e.jsonPath(), "/frames");
+  EXPECT_HAS(e.message(), "not both");
+  const auto seq = [](json body) { return json{{"scene", "scene.json"}, {"sequence", std::move(body)}}; };
+  e = expectLoadError(dir, seq({{"from", 1}, {"to", 1}, {"fps", 2}}));
+  EXPECT_EQ(e.jsonPath(), "/sequence/to");
+  e = expectLoadError(dir, seq({{"from", 0}, {"to", 1}, {"fps", 0}}));
+  EXPECT_EQ(e.jsonPath(), "/sequence/fps");
+  e = expectLoadError(dir, seq({{"from", 0}, {"to", 1}, {"fps", 2}, {"speed", 1}}));
+  EXPECT_EQ(e.jsonPath(), "/sequence/speed");
+  e = expectLoadError(dir, seq({{"from", 0}, {"to", 1}, {"fps", 2}, {"name", "a/b"}}));
+  EXPECT_EQ(e.jsonPath(), "/sequence/name");
+  e = expectLoadError(dir, seq({{"from", 0}, {"to", 1e6}, {"fps", 1000}}));
+  EXPECT_EQ(e.jsonPath(), "/sequence");
+}
+
 TEST(CaptureScriptErrors, UnknownTopLevelKey) {
   CaptureDir dir;
   const InputError e = expectLoadError(dir, script(json::array({json::object()}), {{"frame", 1}}));

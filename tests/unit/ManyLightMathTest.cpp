@@ -222,3 +222,48 @@ TEST(ManyLightSampling, ImportanceSamplingIsExactForConstantIntegrands) {
 
 }  // namespace
 }  // namespace ml::manylight
+
+namespace ml::manylight {
+namespace {
+
+// vpl_sample.temporal = stable: the strata cover 0 .. N - 1 once, in order, with counts within one of N / L; and each
+// layer's VPLs carry exactly its weight (importance by weight: W_l / n_l each).
+TEST(LayerStrata, CoverEveryVplOnceAndCarryEachLayersWeight) {
+  for (const auto& [n, layers] : std::vector<std::pair<int, int>>{{512, 64}, {100, 7}, {64, 64}, {1000, 3}}) {
+    int expectLayer = 0, expectIndex = 0;
+    for (int i = 0; i < n; ++i) {
+      const LayerStratum s = layerStratum(i, n, layers);
+      if (s.layer != expectLayer) {
+        EXPECT_EQ(s.layer, expectLayer + 1) << n << "/" << layers << " at " << i;
+        EXPECT_EQ(expectIndex, layerStratum(i - 1, n, layers).count);
+        expectLayer = s.layer;
+        expectIndex = 0;
+      }
+      EXPECT_EQ(s.index, expectIndex++);
+      EXPECT_GE(s.count, n / layers);
+      EXPECT_LE(s.count, n / layers + 1);
+    }
+    EXPECT_EQ(expectLayer, layers - 1);
+  }
+  // Three layers of different totals; every VPL's flux scale times its texel's weight, summed per layer, is W_l.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<WeightPyramid> pyramids;
+  for (int l = 0; l < 3; ++l) {
+    std::vector<double> w(16 * 16);
+    for (double& x : w) x = u(rng) * (l + 1) * (u(rng) < 0.7 ? 1.0 : 0.0);
+    pyramids.push_back(WeightPyramid::build(w, 16, 16));
+  }
+  const int count = 90;
+  std::vector<double> carried(3, 0.0);
+  for (int i = 0; i < count; ++i) {
+    const SampledTexel s = sampleTexelStratified(pyramids, i, count, glm::vec2(0.3f, 0.7f));
+    ASSERT_GE(s.layer, 0);
+    EXPECT_EQ(s.layer, layerStratum(i, count, 3).layer);
+    carried[size_t(s.layer)] += s.fluxScale * pyramids[size_t(s.layer)].at(0, s.texel.x, s.texel.y);
+  }
+  for (int l = 0; l < 3; ++l) EXPECT_NEAR(carried[size_t(l)], pyramids[size_t(l)].total(), 1e-9 * pyramids[size_t(l)].total());
+}
+
+}  // namespace
+}  // namespace ml::manylight

@@ -91,7 +91,21 @@ INSTANTIATE_TEST_SUITE_P(
         BadSceneCase{"scene_bad_scale.json", "/objects/0/transform/scale/1", "expected a positive number"},
         BadSceneCase{"scene_sphere_subdivisions.json", "/objects/1/subdivisions", "out of range [0, 7]"},
         BadSceneCase{"scene_gltf_unknown_override.json", "/objects/1/material",
-                     "unknown material \"nope\""}));
+                     "unknown material \"nope\""},
+        BadSceneCase{"scene_anim_unsorted_times.json", "/objects/1/animation/transform/keys/2/time", "increase strictly"},
+        BadSceneCase{"scene_anim_value_shape.json", "/lights/0/animation/position/keys/1/value", "expected 3 numbers"},
+        BadSceneCase{"scene_anim_transform_value_key.json", "/objects/1/animation/transform/keys/0/value/rotate", "unknown key"},
+        BadSceneCase{"scene_anim_camera_up.json", "/camera/animation/up", "cannot be animated"},
+        BadSceneCase{"scene_anim_object_material.json", "/objects/0/animation/material", "cannot be animated"},
+        BadSceneCase{"scene_anim_light_cutoff.json", "/lights/0/animation/cutoff_angle_deg", "cannot be animated"},
+        BadSceneCase{"scene_anim_transform_and_static.json", "/objects/1/transform", "not both"},
+        BadSceneCase{"scene_anim_light_direction_and_target.json", "/lights/0/animation/target", "not both"},
+        BadSceneCase{"scene_anim_no_keys.json", "/camera/animation/position/keys", "at least one key"},
+        BadSceneCase{"scene_anim_interpolation.json", "/camera/animation/fov_y_deg/interpolation", "unknown value"},
+        BadSceneCase{"scene_anim_fov_range.json", "/camera/animation/fov_y_deg/keys/1/value", "field of view"},
+        BadSceneCase{"scene_anim_negative_intensity.json", "/lights/0/animation/intensity/keys/1/value/1", "intensity must be >= 0"},
+        BadSceneCase{"scene_anim_scale_zero.json", "/objects/1/animation/transform/keys/0/value/scale", "positive"},
+        BadSceneCase{"scene_anim_duration.json", "/duration", ""}));
 
 TEST(SceneLoader, MissingFile) {
   const fs::path file = kBadInputDir / "no_such_scene.json";

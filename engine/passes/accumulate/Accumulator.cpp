@@ -13,6 +13,16 @@ glm::vec2 sampleJitter(int index, int count, unsigned seed) {
   return manylight::shiftedHammersley(uint32_t(index), uint32_t(count), shift) - glm::vec2(0.5f);
 }
 
+glm::vec2 progressiveJitter(int index, unsigned seed) {
+  if (index <= 0) return glm::vec2(0.0f);
+  // R2 (Roberts 2018): the plastic number's powers, the 2D analogue of the golden ratio sequence.
+  constexpr double kA1 = 0.7548776662466927, kA2 = 0.5698402909980532;
+  const uint32_t h = manylight::pcgHash(seed * 2246822519u + 0x9E37u);
+  const double sx = manylight::unitFloat(manylight::pcgHash(h)), sy = manylight::unitFloat(manylight::pcgHash(h + 1u));
+  const double x = std::fmod(sx + kA1 * double(index), 1.0), y = std::fmod(sy + kA2 * double(index), 1.0);
+  return glm::vec2(float(x), float(y)) - glm::vec2(0.5f);
+}
+
 Accumulator::Accumulator()
     : mProgram({{gl::Stage::Vertex, "common/fullscreen.vert"},
                 {gl::Stage::Fragment, "passes/accumulate/accumulate.frag"}},
@@ -35,13 +45,13 @@ void Accumulator::add(const std::string& name, const gl::Texture& texture, float
   gl::resetBindings();
 }
 
-void Accumulator::resolve(const std::string& name, gl::Texture& texture) {
+void Accumulator::resolve(const std::string& name, gl::Texture& texture, float scale) {
   Slot& slot = mSlots.at(name);
   slot.back.get({&texture}, nullptr, "render.samples " + name + " resolve").bind();
   gl::setViewport(0, 0, texture.width(), texture.height());
   slot.sum.bind(ML_UNIT_SOURCE);
   mProgram.use();
-  mProgram.set("uWeight", 1.0f);
+  mProgram.set("uWeight", scale);
   gl::drawFullscreenTriangle();
   gl::resetState();
   gl::resetBindings();

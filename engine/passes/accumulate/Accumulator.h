@@ -19,14 +19,18 @@ namespace ml {
 // from `seed` (stratified in x, well spread in y; every position uniform over the pixel across seeds). One sample:
 // the pixel centre, as without render.samples.
 glm::vec2 sampleJitter(int index, int count, unsigned seed);
+// Sub-pixel offset of progressive sample `index` (any number of them, the count not known in advance): sample 0 is
+// the pixel centre (the first frame equals an ordinary one), then the R2 low-discrepancy sequence shifted by `seed`.
+glm::vec2 progressiveJitter(int index, unsigned seed);
 
 class Accumulator {
  public:
   Accumulator();
   // Adds weight · texture to the accumulator of `name` (replacing it when `first`).
   void add(const std::string& name, const gl::Texture& texture, float weight, bool first);
-  // Writes the accumulator of `name` into `texture` (its format: a one-channel layer keeps the first channel).
-  void resolve(const std::string& name, gl::Texture& texture);
+  // Writes scale · the accumulator of `name` into `texture` (its format: a one-channel layer keeps the first
+  // channel).
+  void resolve(const std::string& name, gl::Texture& texture, float scale = 1.0f);
   void clear() { mSlots.clear(); }
 
  private:

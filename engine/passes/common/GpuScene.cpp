@@ -13,14 +13,41 @@ struct Vertex {
   float position[3];
   float normal[3];
   float uv[2];
+  uint32_t instance;  // the mesh: its transform in the instance buffer
 };
-static_assert(sizeof(Vertex) == 32, "interleaved vertex layout");
+static_assert(sizeof(Vertex) == 36, "interleaved vertex layout");
 
-Vertex vertexOf(const Mesh& mesh, uint32_t i) {
-  const glm::vec3& p = mesh.positions[i];
-  const glm::vec3& n = mesh.normals[i];
+// Per mesh (std430): object -> world and the normals' matrix (its cofactor, as a mat4), and whether to apply
+// them (static meshes are baked in world space and drawn as they are, bit for bit).
+struct InstanceGpu {
+  glm::mat4 objectToWorld{1.0f};
+  glm::mat4 normalToWorld{1.0f};
+  glm::ivec4 flags{0};  // x: 1 = transform the vertices
+};
+static_assert(sizeof(InstanceGpu) == 144, "std430 layout of InstanceGpu (common/instances.glsl)");
+
+// An animated mesh's vertices are uploaded in object space; its instance transform places them.
+Vertex vertexOf(const Mesh& mesh, uint32_t i, uint32_t instance) {
+  const bool objectSpace = !mesh.objectPositions.empty();
+  const glm::vec3& p = objectSpace ? mesh.objectPositions[i] : mesh.positions[i];
+  const glm::vec3& n = objectSpace ? mesh.objectNormals[i] : mesh.normals[i];
   const glm::vec2 uv = i < mesh.uvs.size() ? mesh.uvs[i] : glm::vec2(0.0f);
-  return {{p.x, p.y, p.z}, {n.x, n.y, n.z}, {uv.x, uv.y}};
+  return {{p.x, p.y, p.z}, {n.x, n.y, n.z}, {uv.x, uv.y}, instance};
+}
+
+std::vector<InstanceGpu> instancesOf(const Scene& scene) {
+  std::vector<InstanceGpu> out(std::max<size_t>(1, scene.meshes.size()));
+  for (size_t k = 0; k < scene.meshes.size(); ++k) {
+    const Mesh& mesh = scene.meshes[k];
+    if (mesh.objectPositions.empty() || mesh.object < 0) continue;
+    const glm::mat4& m = scene.objects[size_t(mesh.object)].current;
+    const glm::mat3 a(m);
+    const glm::mat3 cofactor(glm::cross(a[1], a[2]), glm::cross(a[2], a[0]), glm::cross(a[0], a[1]));
+    out[k].objectToWorld = m;
+    out[k].normalToWorld = glm::mat4(cofactor);
+    out[k].flags.x = 1;
+  }
+  return out;
 }
 
 Vertex lerp3(const Vertex& a, const Vertex& b, const Vertex& c, float u, float v) {
@@ -31,6 +58,7 @@ Vertex lerp3(const Vertex& a, const Vertex& b, const Vertex& c, float u, float v
     r.normal[k] = w * a.normal[k] + u * b.normal[k] + v * c.normal[k];
   }
   for (int k = 0; k < 2; ++k) r.uv[k] = w * a.uv[k] + u * b.uv[k] + v * c.uv[k];
+  r.instance = a.instance;
   return r;
 }
 
@@ -55,6 +83,7 @@ gl::VertexArray vertexArrayOf(const gl::Buffer& vertices, const gl::Buffer& indi
   vao.attribute(GpuScene::kPositionLocation, vertices, 3, sizeof(Vertex), offsetof(Vertex, position));
   vao.attribute(GpuScene::kNormalLocation, vertices, 3, sizeof(Vertex), offsetof(Vertex, normal));
   vao.attribute(GpuScene::kUvLocation, vertices, 2, sizeof(Vertex), offsetof(Vertex, uv));
+  vao.attributeUint(GpuScene::kInstanceLocation, vertices, sizeof(Vertex), offsetof(Vertex, instance));
   vao.indices(indices);
   return vao;
 }
@@ -63,9 +92,10 @@ gl::VertexArray vertexArrayOf(const gl::Buffer& vertices, const gl::Buffer& indi
 GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(scene.bounds()) {
   std::vector<Vertex> vertices;
   std::vector<uint32_t> indices;
-  for (const Mesh& mesh : scene.meshes) {
+  for (size_t k = 0; k < scene.meshes.size(); ++k) {
+    const Mesh& mesh = scene.meshes[k];
     const uint32_t base = uint32_t(vertices.size());
-    for (size_t i = 0; i < mesh.positions.size(); ++i) vertices.push_back(vertexOf(mesh, uint32_t(i)));
+    for (size_t i = 0; i < mesh.positions.size(); ++i) vertices.push_back(vertexOf(mesh, uint32_t(i), uint32_t(k)));
     Draw d;
     d.firstIndex = int(indices.size());
     d.indexCount = int(mesh.indices.size());
@@ -79,7 +109,8 @@ GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(sc
     const float maxEdge = (mBounds.empty() ? 1.0f : 2.0f * mBounds.radius()) / float(kFineEdgesPerDiameter);
     std::vector<Vertex> fineVertices;
     std::vector<uint32_t> fineIndices;
-    for (const Mesh& mesh : scene.meshes) {
+    for (size_t k = 0; k < scene.meshes.size(); ++k) {
+      const Mesh& mesh = scene.meshes[k];
       Draw d;
       d.firstIndex = int(fineIndices.size());
       d.material = mesh.material;
@@ -88,7 +119,8 @@ GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(sc
         const glm::vec3 &p0 = mesh.positions[i0], &p1 = mesh.positions[i1], &p2 = mesh.positions[i2];
         const float edge = std::max({glm::length(p1 - p0), glm::length(p2 - p1), glm::length(p0 - p2)});
         const int n = std::clamp(int(std::ceil(edge / maxEdge)), 1, kFineMaxSplit);
-        appendSplit(vertexOf(mesh, i0), vertexOf(mesh, i1), vertexOf(mesh, i2), n, fineVertices, fineIndices);
+        appendSplit(vertexOf(mesh, i0, uint32_t(k)), vertexOf(mesh, i1, uint32_t(k)), vertexOf(mesh, i2, uint32_t(k)),
+                    n, fineVertices, fineIndices);
       }
       d.indexCount = int(fineIndices.size()) - d.firstIndex;
       if (d.indexCount > 0) mFineDraws.push_back(d);
@@ -103,6 +135,8 @@ GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(sc
   mVertices = gl::Buffer(vertices.size() * sizeof(Vertex), vertices.data(), "scene vertices");
   mIndices = gl::Buffer(indices.size() * sizeof(uint32_t), indices.data(), "scene indices");
   mVao = vertexArrayOf(mVertices, mIndices, "scene");
+  const std::vector<InstanceGpu> instances = instancesOf(scene);
+  mInstances = gl::Buffer(instances.size() * sizeof(InstanceGpu), instances.data(), "scene instances");
 
   for (const Texture& t : scene.textures) {
     gl::Texture tex(t.srgb ? gl::Format::SRGB8_A8 : gl::Format::RGBA8, t.width, t.height, 0, gl::Filter::Linear,
@@ -114,8 +148,21 @@ GpuScene::GpuScene(const Scene& scene) : mMaterials(scene.materials), mBounds(sc
   }
 }
 
+void GpuScene::updateInstances(const Scene& scene) {
+  const std::vector<InstanceGpu> instances = instancesOf(scene);
+  mInstances.update(0, instances.size() * sizeof(InstanceGpu), instances.data());
+}
+
+void GpuScene::bindInstances() const { mInstances.bindStorage(ML_BINDING_INSTANCES); }
+
+void GpuScene::drawGeometry() const {
+  bindInstances();
+  for (const Draw& draw : mDraws) gl::drawTriangles(mVao, draw.indexCount, size_t(draw.firstIndex));
+}
+
 void GpuScene::drawWithMaterials(const gl::VertexArray& vao, const std::vector<Draw>& draws,
                                  gl::Program& program) const {
+  bindInstances();
   for (const Draw& draw : draws) {
     const Material& m = mMaterials[size_t(draw.material)];
     program.set("uAlbedo", m.albedo);
@@ -134,6 +181,7 @@ void GpuScene::drawFineWithMaterials(gl::Program& program) const {
 }
 
 void GpuScene::drawInstanced(int instances) const {
+  bindInstances();
   for (const Draw& draw : mDraws) gl::drawTrianglesInstanced(mVao, draw.indexCount, size_t(draw.firstIndex), instances);
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // The scene's triangles, materials and textures on the GPU, shared by every pass that rasterises geometry.
-// One interleaved vertex buffer (position, normal, uv) and one index buffer; a draw per mesh.
+// One interleaved vertex buffer (position, normal, uv, mesh) and one index buffer; a draw per mesh. Animated
+// meshes are stored in object space and placed by their transform in the instance buffer (common/instances.glsl),
+// so an object that moves costs one small buffer update, not a vertex upload.
 #include <vector>
 
 #include "gl/Program.h"
@@ -33,6 +35,10 @@ class GpuScene {
   void drawWithMaterials(gl::Program& program) const;
   // Draws every mesh `instances` times (no material uniforms).
   void drawInstanced(int instances) const;
+  // Draws every mesh once (no material uniforms).
+  void drawGeometry() const;
+  // The animated objects' current transforms (Scene posed by poseScene) into the instance buffer.
+  void updateInstances(const Scene& scene);
   // As drawWithMaterials, but from a copy of the meshes whose triangles are split until no edge is longer than
   // 1/kFineEdgesPerDiameter of the scene: for non-linear projections (paraboloid maps), where a long edge's
   // straight image on the map departs from its true, curved one.
@@ -45,11 +51,14 @@ class GpuScene {
   static constexpr unsigned kPositionLocation = 0;
   static constexpr unsigned kNormalLocation = 1;
   static constexpr unsigned kUvLocation = 2;
+  static constexpr unsigned kInstanceLocation = 3;  // uint: the mesh, index into the instance buffer
 
  private:
   void drawWithMaterials(const gl::VertexArray& vao, const std::vector<Draw>& draws, gl::Program& program) const;
 
-  gl::Buffer mVertices, mIndices;
+  void bindInstances() const;
+
+  gl::Buffer mVertices, mIndices, mInstances;
   gl::VertexArray mVao;
   std::vector<Draw> mDraws;
   std::vector<Material> mMaterials;

@@ -232,4 +232,35 @@ inline SampledTexel sampleTexel(const std::vector<WeightPyramid>& layers, glm::v
   return s;
 }
 
+// Layer-stratified sampling (vpl_sample.temporal = coherent, further bounces): VPL i of N belongs to layer
+// l = floor(i L / N), whose VPLs are i in [ceil(l N / L), ceil((l + 1) N / L)); within it VPL j of its n_l is point j
+// of the shifted Hammersley set of n_l points warped through that layer's pyramid, with Φ_i = Φ_p W_l / (n_l w_p)
+// (each layer's VPLs carry its weight W_l: unbiased, and a VPL never changes source).
+struct LayerStratum {
+  int layer = 0, index = 0, count = 0;  // the layer, this VPL's place among its VPLs, and how many it has
+};
+inline LayerStratum layerStratum(int i, int count, int layers) {
+  LayerStratum s;
+  s.layer = std::min(int((int64_t(i) * layers) / count), layers - 1);
+  auto firstOf = [&](int l) { return int((int64_t(l) * count + layers - 1) / layers); };
+  s.index = i - firstOf(s.layer);
+  s.count = firstOf(s.layer + 1) - firstOf(s.layer);
+  return s;
+}
+// The CPU twin of the stratified warp: VPL i of `count`. Unused (a layer of zero weight) gives layer -1.
+inline SampledTexel sampleTexelStratified(const std::vector<WeightPyramid>& layers, int i, int count, glm::vec2 shift) {
+  const LayerStratum st = layerStratum(i, count, int(layers.size()));
+  SampledTexel s;
+  const WeightPyramid& p = layers[size_t(st.layer)];
+  const double w = p.total();
+  if (!(w > 0.0)) return s;
+  const glm::vec2 u = shiftedHammersley(uint32_t(st.index), uint32_t(st.count), shift);
+  s.layer = st.layer;
+  s.texel = warpThroughPyramid(p, u);
+  const double wp = p.at(0, s.texel.x, s.texel.y);
+  s.fluxScale = wp > 0.0 ? w / (double(st.count) * wp) : 0.0;
+  if (!(wp > 0.0)) s.layer = -1;
+  return s;
+}
+
 }  // namespace ml::manylight

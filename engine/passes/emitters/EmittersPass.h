@@ -17,6 +17,10 @@ class EmittersPass final : public Pass {
   static void registerSettings(PropertyRegistry& registry);
   // The renderer may have (re)allocated emitters.vpls: upload again at the next execute.
   void setup(const FrameContext&) override { mScene = nullptr; }
+  // A moved emissive object: its emitter VPLs are sampled again.
+  void sceneMoved(const FrameContext&, const SceneChanges& changes) override {
+    if (changes.objects) mScene = nullptr;
+  }
   void execute(const FrameContext& context) override;
   bool reloadShaders() override { return true; }
 

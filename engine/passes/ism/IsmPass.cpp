@@ -74,6 +74,13 @@ void IsmPass::updatePositions(const TriangleSoup& moved) {
   mPoints.update(0, positions.size() * sizeof(glm::vec4), positions.data());
 }
 
+void IsmPass::sceneMoved(const FrameContext& c, const SceneChanges& changes) {
+  if (!changes.objects || mPointsPerMap == 0) return;
+  // The same triangles and barycentrics, at the objects' new places.
+  mSoup = TriangleSoup::fromScene(c.scene);
+  updatePositions(mSoup);
+}
+
 void IsmPass::setup(const FrameContext& c) {
   const int vpls = vplSlots(c.scene, c.settings);
   const int tile = c.settings.getInt("ism.tile_size");

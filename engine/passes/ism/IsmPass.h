@@ -25,9 +25,11 @@ class IsmPass final : public Pass {
   const ism::AtlasLayout& layout() const { return mAtlas.layout(); }
   const IsmPointSet& pointSet() const { return mPointSet; }
   const TriangleSoup& triangles() const { return mSoup; }
+  const gl::Buffer& points() const { return mPoints; }  // world positions (vec4, w = 1), as the splat reads them
   // Recomputes the points' world positions from new vertex positions (same triangles) and uploads them: what an
   // animated scene calls each frame it moves.
   void updatePositions(const TriangleSoup& moved);
+  void sceneMoved(const FrameContext& context, const SceneChanges& changes) override;
 
  private:
   void splatRaster(const FrameContext& c, int vpls);

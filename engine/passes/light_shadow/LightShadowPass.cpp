@@ -64,8 +64,7 @@ void LightShadowPass::execute(const FrameContext& c) {
     gl::clearDepth(fb, 1.0f);
     mProgram.set("uLightViewProjection", frame.viewProjection);
     mProgram.set("uLightPosition", light.position);
-    for (const auto& draw : c.gpuScene.draws())
-      gl::drawTriangles(c.gpuScene.vertexArray(), draw.indexCount, size_t(draw.firstIndex));
+    c.gpuScene.drawGeometry();
   }
 }
 

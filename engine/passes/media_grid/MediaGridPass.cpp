@@ -90,14 +90,10 @@ void MediaGridPass::setup(const FrameContext& c) {
                                 "media_grid.majorant_view");
     mMajorantView.uploadFloats(view.data());
 
-    // The texture spans size · factor source texels (zeros past the source's edge).
-    DensityGrid spanned = m.grid;
-    spanned.size = grid.size * grid.factor;
+    mFactor = grid.factor;
+    mSize = grid.size;
+    placeBlock(m);
     gpu::MediumGpu& block = mBlock;
-    block.worldToUvw = spanned.worldToUvw();
-    float voxel = 1e30f;
-    for (int a = 0; a < 3; ++a) voxel = std::min(voxel, glm::length(glm::vec3(m.grid.indexToWorld[a])));
-    block.scaleGStep = glm::vec4(m.sigmaTScale, m.g, voxel * float(grid.factor), 0.0f);
     block.albedo = glm::vec4(m.albedo, 0.0f);
     block.gridSize = glm::ivec4(grid.size, ML_MEDIA_BRICK);
     block.bricks = glm::ivec4(bricks, 0);
@@ -107,6 +103,22 @@ void MediaGridPass::setup(const FrameContext& c) {
   c.resources.put("media_grid.density", &mDensity);
   c.resources.put("media_grid.majorant", &mMajorant);
   c.resources.put("media_grid.majorant_view", &mMajorantView);
+}
+
+void MediaGridPass::placeBlock(const Medium& m) {
+  // The texture spans size · factor source texels (zeros past the source's edge).
+  DensityGrid spanned = m.grid;
+  spanned.size = mSize * mFactor;
+  mBlock.worldToUvw = spanned.worldToUvw();
+  float voxel = 1e30f;
+  for (int a = 0; a < 3; ++a) voxel = std::min(voxel, glm::length(glm::vec3(m.grid.indexToWorld[a])));
+  mBlock.scaleGStep = glm::vec4(m.sigmaTScale, m.g, voxel * float(mFactor), 0.0f);
+}
+
+void MediaGridPass::sceneMoved(const FrameContext& c, const SceneChanges& changes) {
+  if (!changes.media) return;
+  placeBlock(c.scene.media.front());  // an animated medium: its grid's transform, nothing re-uploaded but the block
+  c.resources.getBuffer("media_grid.block").update(0, sizeof(mBlock), &mBlock);
 }
 
 void MediaGridPass::execute(const FrameContext&) {}  // everything is uploaded in setup()

@@ -14,12 +14,16 @@ class MediaGridPass final : public Pass {
   void setup(const FrameContext& context) override;
   void execute(const FrameContext& context) override;
   bool reloadShaders() override { return true; }
+  void sceneMoved(const FrameContext& context, const SceneChanges& changes) override;
 
  private:
+  void placeBlock(const Medium& medium);  // the block's world -> grid transform and step from the medium's
   gl::Texture mDensity, mMajorant, mMajorantView;
   gpu::MediumGpu mBlock{};
   const Medium* mMedium = nullptr;
   int mMaxResolution = 0;
+  int mFactor = 1;
+  glm::ivec3 mSize{1};
 };
 
 }  // namespace ml

@@ -81,6 +81,10 @@ void MicroPass::upload() {
   mTriangles = gl::Buffer(triangles.size() * sizeof(glm::vec4), triangles.data(), "micro triangles");
 }
 
+void MicroPass::sceneMoved(const FrameContext& c, const SceneChanges& changes) {
+  if (changes.objects && mScene != nullptr) updatePositions(TriangleSoup::fromScene(c.scene));
+}
+
 void MicroPass::updatePositions(const TriangleSoup& moved) {
   if (mHierarchy.nodes().empty()) return;
   mHierarchy.refit(moved);

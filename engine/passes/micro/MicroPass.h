@@ -26,6 +26,7 @@ class MicroPass final : public Pass {
   const PointHierarchy& hierarchy() const { return mHierarchy; }
   // New vertex positions for the same triangles (an animated scene): the hierarchy is refitted, not rebuilt.
   void updatePositions(const TriangleSoup& moved);
+  void sceneMoved(const FrameContext& context, const SceneChanges& changes) override;
 
  private:
   void upload();

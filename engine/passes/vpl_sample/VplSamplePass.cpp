@@ -76,6 +76,11 @@ void VplSamplePass::registerSettings(PropertyRegistry& r) {
   r.addInt("vpl_sample.bounces", 4, 1, 8, "",
            "light bounces the VPLs carry (1: one-bounce indirect; more: further RSMs rendered from VPLs)");
   r.addInt("vpl_sample.seed", 1, 0, 2147483647, "", "seed of the sample pattern's rotation (deterministic)");
+  r.addEnum("vpl_sample.temporal", "coherent", {"coherent", "stable", "random"},
+            "coherent: the same stratified pattern every frame, so VPLs slide with a moving light; stable: also each "
+            "further-bounce source keeps a fixed share of the next bounce's VPLs, so none jumps to another source "
+            "(steadier under motion, noisier in a still: the viewer's choice); random: a new pattern every frame "
+            "(vpl_sample.seed moved by the frame index), so VPLs jump");
   r.addInt("vpl_sample.bounce_sources", 64, 1, ML_MAX_BOUNCE_SOURCES, "VPLs",
            "VPLs of a bounce that render a paraboloid RSM to continue their paths into the next bounce");
   r.addInt("vpl_sample.bounce_resolution", 64, 16, 512, "texels", "width and height of each further-bounce RSM");
@@ -127,7 +132,8 @@ void VplSamplePass::setup(const FrameContext& c) {
 }
 
 void VplSamplePass::sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux,
-                               int layers, int count, int first, int bounce, int stream, const FrameContext& c) {
+                               int layers, int count, int first, int bounce, int stream, const FrameContext& c,
+                               bool stratify) {
   const int resolution = flux.width();
   const int pyramidSize = pyramidSizeFor(resolution);
   const int levels = levelsFor(pyramidSize);
@@ -165,6 +171,9 @@ void VplSamplePass::sampleFrom(const gl::Texture& position, const gl::Texture& n
   mSample.set("uFirst", first);
   mSample.set("uBounce", bounce);
   mSample.set("uShift", random.shift);
+  // Every layer needs a VPL of its own (a stratum with none would lose its light): fewer VPLs than layers are
+  // chosen by weight.
+  mSample.set("uStratifyLayers", stratify && layers > 1 && count >= layers ? 1 : 0);
   gl::dispatchCompute(groups(count, kSampleGroup), 1, 1);
   gl::memoryBarrierAll();
 }
@@ -202,6 +211,14 @@ namespace {
 // 0.02), narrow enough that a surface behind it does not count as seen.
 constexpr float kBouncePointDepthTolerance = 0.1f;
 }  // namespace
+
+void VplSamplePass::sceneMoved(const FrameContext&, const SceneChanges& changes) {
+  if (changes.objects) {
+    mPointScene = nullptr;
+    mPowerScene = nullptr;
+  }
+  if (changes.objects || changes.media) mWalkScene = nullptr;
+}
 
 void VplSamplePass::buildBouncePoints(const FrameContext& c, int pointsPerSource, int sources) {
   if (mPointScene == &c.scene && mPointSlices == sources && mPointsPerSlice == pointsPerSource) return;
@@ -376,7 +393,11 @@ void VplSamplePass::execute(const FrameContext& c) {
     else
       renderBounceRsm(sources, previousFirst, previousCount, offset, c);
     gl::resetState();
-    sampleFrom(mBounce.position(), mBounce.normal(), mBounce.flux(), sources, count, first, bounce, stream, c);
+    // Stable VPLs: each source keeps its share of the next bounce (chosen by weight, a VPL near a boundary of the
+    // layers' cumulative weights jumps to another source, across the room, as the light moves and the weights of
+    // all the sources before it drift).
+    sampleFrom(mBounce.position(), mBounce.normal(), mBounce.flux(), sources, count, first, bounce, stream, c,
+               c.settings.getEnum("vpl_sample.temporal") == "stable");
   };
   if (fromEmitters > 0) continuePaths(emitterFirst, emitterVpls, fromEmitters, fromSpots, 1, kEmitterBounceStream);
   int first = 0;

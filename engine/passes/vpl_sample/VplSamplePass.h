@@ -25,6 +25,9 @@ class VplSamplePass final : public Pass {
   void setup(const FrameContext& context) override;
   void execute(const FrameContext& context) override;
   bool reloadShaders() override;
+  // Moved objects: the bounce point set, the media walker's geometry and the emitters' power are rebuilt; a moved
+  // medium: the walker.
+  void sceneMoved(const FrameContext& context, const SceneChanges& changes) override;
 
   // The paraboloid RSMs of the last bounce rendered (for tests and the viewer); empty layers when bounces = 1.
   const gl::Texture& bounceFlux() const { return mBounce.flux(); }
@@ -32,8 +35,10 @@ class VplSamplePass final : public Pass {
  private:
   // Builds the weight pyramids of `layers` layers of the RSM in (position, normal, flux) and writes `count`
   // VPLs from index `first` on.
+  // stratify: each layer (a further-bounce source) gets its fixed share of the VPLs (manylight::layerStratum), so a
+  // VPL stays with its source from frame to frame; otherwise the layer is chosen by its weight.
   void sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux, int layers,
-                  int count, int first, int bounce, int stream, const FrameContext& c);
+                  int count, int first, int bounce, int stream, const FrameContext& c, bool stratify = false);
   int emitterShareOfFirstBounce(const FrameContext& c, int firstBounce, bool spots, bool emitters);
   void renderBounceRsm(int sources, int previousFirst, int previousCount, float offset, const FrameContext& c);
   // bounce_visibility = ism: the same maps splatted from surface points (imperfect RSMs).

@@ -3,6 +3,7 @@
 // placed in its tile of the atlas. The tile's four side planes are clip distances, so nothing spills into a
 // neighbouring tile; the depth is written by the fragment shader as linear distance.
 #include "common/frame.glsl"
+#include "common/instances.glsl"
 #include "common/vpl_shadow.glsl"
 #include "common/vpls.glsl"
 
@@ -27,7 +28,7 @@ void main() {
   VplGpu vpl = uVpls[vplIndex];
   vec3 n = vpl.normal.xyz, t, b;
   orthonormalFrame(n, t, b);
-  vToPoint = aPosition - vpl.positionBounce.xyz;
+  vToPoint = instancePosition(aPosition) - vpl.positionBounce.xyz;
   vec3 local = toFrame(vToPoint, t, b, n);
   vec3 f = hemicubeFaceCoordinates(face, local);
   gl_ClipDistance[0] = f.z - f.x;

@@ -6,6 +6,7 @@
 // circular arcs there in truth), so the fragment shader recomputes each texel's point exactly by intersecting
 // the texel's ray with the triangle's plane.
 #include "common/frame.glsl"
+#include "common/instances.glsl"
 #include "common/vpls.glsl"
 
 layout(location = 0) in vec3 aPosition;
@@ -28,9 +29,10 @@ void main() {
   VplGpu vpl = uVpls[uSourceVpl];
   vec3 n = vpl.normal.xyz, t, b;
   orthonormalFrame(n, t, b);
-  vec3 local = toFrame(aPosition - vpl.positionBounce.xyz, t, b, n);
-  vPosition = aPosition;
-  vNormal = aNormal;
+  vec3 world = instancePosition(aPosition);
+  vec3 local = toFrame(world - vpl.positionBounce.xyz, t, b, n);
+  vPosition = world;
+  vNormal = instanceNormal(aNormal);
   vUv = aUv;
   gl_Position = vec4(local.xy, 0.0, length(local) + local.z);
   gl_ClipDistance[0] = local.z - ML_HORIZON_SLOPE * length(local);

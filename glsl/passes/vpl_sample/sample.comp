@@ -16,6 +16,7 @@ uniform int uCount;     // N: VPLs of this bounce
 uniform int uFirst;     // index of the first of them in the VPL list
 uniform int uBounce;    // 1 = lit by the spot lights
 uniform vec2 uShift;    // Cranley–Patterson rotation (from vpl_sample.seed)
+uniform int uStratifyLayers;  // 1: each layer gets a fixed share of the VPLs (ManyLightMath.h, layerStratum)
 
 // Largest float below 1: u stays in [0, 1) after rescaling.
 const float ML_ONE_MINUS_EPSILON = 0.99999994;
@@ -32,6 +33,41 @@ bool warpSplit(inout float u, float w0, float w1) {
   return second;
 }
 
+// Descends layer `layer`'s pyramid from the top with u; returns the level-0 texel.
+ivec2 descend(int layer, int top, vec2 u) {
+  ivec2 t = ivec2(0);
+  for (int level = top - 1; level >= 0; --level) {
+    ivec2 c = t * 2;
+    float w00 = uWeights[weightIndex(layer, level, c)];
+    float w10 = uWeights[weightIndex(layer, level, c + ivec2(1, 0))];
+    float w01 = uWeights[weightIndex(layer, level, c + ivec2(0, 1))];
+    float w11 = uWeights[weightIndex(layer, level, c + ivec2(1, 1))];
+    bool right = warpSplit(u.x, w00 + w01, w10 + w11);
+    bool up = right ? warpSplit(u.y, w10, w11) : warpSplit(u.y, w00, w01);
+    t = c + ivec2(right ? 1 : 0, up ? 1 : 0);
+  }
+  return t;
+}
+
+// The VPL at RSM texel (t, layer), its flux the texel's times `scale` (= W / (N w_p), or W_l / (n_l w_p)).
+void writeVpl(inout VplGpu vpl, ivec2 t, int layer, float scale) {
+  ivec3 texel = ivec3(t, layer);
+  // Imperfect RSMs accumulate several points per texel: the mean position and normal (w counts them; the
+  // triangle RSMs write w = 1 and unit normals).
+  vec4 p = texelFetch(uPosition, texel, 0);
+  vec3 nrm = texelFetch(uNormal, texel, 0).xyz;
+  // (Left bit-exact when w = 1, so the triangle path's VPLs do not move by an ulp.)
+  if (p.w != 1.0) {
+    p.xyz /= max(p.w, 1e-30);
+    nrm /= max(length(nrm), 1e-30);
+  }
+  vpl.positionBounce = vec4(p.xyz, float(uBounce));
+  vpl.normal = vec4(nrm, 0.0);
+  vec3 flux = texelFetch(uFlux, texel, 0).rgb * scale;
+  int rsmSize = textureSize(uFlux, 0).x;
+  vpl.flux = vec4(flux, float((layer * rsmSize + t.y) * rsmSize + t.x));
+}
+
 void main() {
   int i = int(gl_GlobalInvocationID.x);
   if (i >= uCount) return;
@@ -44,6 +80,23 @@ void main() {
   vpl.flux = vec4(0.0);
 
   int top = uLevels - 1;
+  if (uStratifyLayers != 0) {
+    // VPL i belongs to layer floor(i L / N); it is point j of that layer's n_l, warped through its pyramid alone.
+    int layer = min((i * uLayers) / uCount, uLayers - 1);
+    int firstOf = (layer * uCount + uLayers - 1) / uLayers;
+    int nextOf = ((layer + 1) * uCount + uLayers - 1) / uLayers;
+    int j = i - firstOf, n = nextOf - firstOf;
+    vec2 v = vec2((float(j) + 0.5) / float(n), radicalInverse2(uint(j))) + uShift;
+    v -= floor(v);
+    float w = uWeights[weightIndex(layer, top, ivec2(0))];
+    if (w > 0.0) {
+      ivec2 t = descend(layer, top, v);
+      float wp = uWeights[weightIndex(layer, 0, t)];
+      if (wp > 0.0) writeVpl(vpl, t, layer, w / (float(n) * wp));
+    }
+    uVpls[uFirst + i] = vpl;
+    return;
+  }
   float total = 0.0;
   int lastLit = -1;
   for (int l = 0; l < uLayers; ++l) {
@@ -64,35 +117,9 @@ void main() {
     }
     float w = uWeights[weightIndex(layer, top, ivec2(0))];
     u.x = clamp((u.x - before / total) * total / w, 0.0, ML_ONE_MINUS_EPSILON);
-    ivec2 t = ivec2(0);
-    for (int level = top - 1; level >= 0; --level) {
-      ivec2 c = t * 2;
-      float w00 = uWeights[weightIndex(layer, level, c)];
-      float w10 = uWeights[weightIndex(layer, level, c + ivec2(1, 0))];
-      float w01 = uWeights[weightIndex(layer, level, c + ivec2(0, 1))];
-      float w11 = uWeights[weightIndex(layer, level, c + ivec2(1, 1))];
-      bool right = warpSplit(u.x, w00 + w01, w10 + w11);
-      bool up = right ? warpSplit(u.y, w10, w11) : warpSplit(u.y, w00, w01);
-      t = c + ivec2(right ? 1 : 0, up ? 1 : 0);
-    }
+    ivec2 t = descend(layer, top, u);
     float wp = uWeights[weightIndex(layer, 0, t)];
-    if (wp > 0.0) {
-      ivec3 texel = ivec3(t, layer);
-      // Imperfect RSMs accumulate several points per texel: the mean position and normal (w counts them; the
-      // triangle RSMs write w = 1 and unit normals).
-      vec4 p = texelFetch(uPosition, texel, 0);
-      vec3 nrm = texelFetch(uNormal, texel, 0).xyz;
-      // (Left bit-exact when w = 1, so the triangle path's VPLs do not move by an ulp.)
-      if (p.w != 1.0) {
-        p.xyz /= max(p.w, 1e-30);
-        nrm /= max(length(nrm), 1e-30);
-      }
-      vpl.positionBounce = vec4(p.xyz, float(uBounce));
-      vpl.normal = vec4(nrm, 0.0);
-      vec3 flux = texelFetch(uFlux, texel, 0).rgb * (total / (float(uCount) * wp));
-      int rsmSize = textureSize(uFlux, 0).x;
-      vpl.flux = vec4(flux, float((layer * rsmSize + t.y) * rsmSize + t.x));
-    }
+    if (wp > 0.0) writeVpl(vpl, t, layer, total / (float(uCount) * wp));
   }
   uVpls[uFirst + i] = vpl;
 }
