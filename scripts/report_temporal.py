@@ -8,7 +8,8 @@ The spot of scenes/cornell_spot_circling.json circles the ceiling (4 s a turn); 
 frames at 30 fps from t = 0 (3° of the circle a frame) for each VPL count and vpl_sample.temporal = coherent (the same
 stratified pattern every frame: the VPLs slide with the light), stable (also a fixed share of each further bounce per
 source VPL: none changes source) and random (a new pattern every frame: they jump). The
-reference is our own frames with 16384 VPLs, unclamped (vpl_gather.bound = inf), coherent.
+reference is our own frames with 16384 VPLs, unclamped (vpl_gather.bound = inf), stable (--reference-temporal: with
+coherent the reference's own further-bounce VPLs hop between sources and its frame-to-frame change is noisy).
 
 Per configuration:
   * temporal error: the mean over frame pairs of relMSE(ours(t+1) − ours(t), ref(t+1) − ref(t)) on `combined`
@@ -71,6 +72,9 @@ def main(argv=None) -> int:
     ap.add_argument("--reference-bound", default="inf",
                     help="vpl_gather.bound of the reference (default inf: unclamped; a number: the flicker of the VPL "
                          "sampling alone, without the clamping's bias)")
+    ap.add_argument("--reference-temporal", default="stable", choices=MODES,
+                    help="vpl_sample.temporal of the reference (default stable: its further-bounce VPLs do not hop "
+                         "between sources, so its own frame-to-frame change is the least noisy)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a setting for our frames and the reference (repeatable)")
     ap.add_argument("--quick", action="store_true", help="24x24, 3 frames, few VPLs: checks that it runs")
@@ -81,7 +85,7 @@ def main(argv=None) -> int:
 def run(a):
     extra = parse_settings(a.set)
     cfg = {"counts": parse_counts(a.counts), "frames": a.frames, "size": parse_size(a.size, "--size"),
-           "reference": a.reference_vpls, "extra": extra,
+           "reference": a.reference_vpls, "extra": extra, "reference_temporal": a.reference_temporal,
            "reference_bound": a.reference_bound if a.reference_bound == "inf" else float(a.reference_bound)}
     if a.quick:
         cfg.update(counts=[16, 64], frames=3, size=(24, 24), reference=256)
@@ -131,7 +135,7 @@ def build(a, cfg, result: Path):
     try:
         ref = sequence(a, cfg, f"reference_{cfg['reference']}",
                        {"vpl_sample.count": cfg["reference"], "vpl_gather.bound": cfg["reference_bound"],
-                        "vpl_sample.temporal": "coherent"},
+                        "vpl_sample.temporal": cfg["reference_temporal"]},
                        work, keep)
         for n in cfg["counts"]:
             for mode in MODES:
@@ -151,7 +155,8 @@ def build(a, cfg, result: Path):
     goals = [r for r in rows if r["vpls"] == 1024 and r["temporal"] != "random"]
     md = [f"# Temporal stability under a moving light ({cfg['size'][0]}x{cfg['size'][1]}, {cfg['frames']} frames at "
           f"{FPS:g} fps of scenes/cornell_spot_circling.json; reference: {cfg['reference']} VPLs, "
-          f"{'unclamped' if cfg['reference_bound'] == 'inf' else 'b = ' + str(cfg['reference_bound'])}, coherent)\n",
+          f"{'unclamped' if cfg['reference_bound'] == 'inf' else 'b = ' + str(cfg['reference_bound'])}, "
+          f"{cfg['reference_temporal']})\n",
           "temporal error: mean over frame pairs of relMSE(ours(t+1) − ours(t), ref(t+1) − ref(t)) on combined; "
           "× random: over the random pattern's at the same count. flicker: mean |Δ| of the indirect luminance from "
           "frame to frame where the reference's changes by < 1 % (relative: over the mean indirect luminance there). "
