@@ -79,6 +79,7 @@ def main(argv=None) -> int:
                     help="a setting for our frames and the reference (repeatable)")
     ap.add_argument("--quick", action="store_true", help="24x24, 3 frames, few VPLs: checks that it runs")
     a = ap.parse_args(argv)
+    a.argv = list(sys.argv[1:] if argv is None else argv)
     return guarded(run, a)
 
 
@@ -166,7 +167,8 @@ def build(a, cfg, result: Path):
     for goal in goals:
         md.append(f"\nGoal (1024 VPLs): {goal['temporal']} ≤ 1/4 of random — measured {goal['over_random']:.3f} "
                   f"({'met' if goal['over_random'] <= 0.25 else 'missed'}).\n")
-    md.append(f"\n({time.monotonic() - t_start:.0f} s; `build/venv/bin/python scripts/report_temporal.py -o DIR`)\n")
+    command = " ".join(["build/venv/bin/python scripts/report_temporal.py", *(a.argv or ["-o", "DIR"])])
+    md.append(f"\n({time.monotonic() - t_start:.0f} s; `{command}`)\n")
     text = "\n".join(md)
     (result / "report_temporal.md").write_text(text)
     write_csv(result / "report_temporal.csv",

@@ -77,7 +77,8 @@ void VplSamplePass::registerSettings(PropertyRegistry& r) {
            "light bounces the VPLs carry (1: one-bounce indirect; more: further RSMs rendered from VPLs)");
   r.addInt("vpl_sample.seed", 1, 0, 2147483647, "", "seed of the sample pattern's rotation (deterministic)");
   r.addEnum("vpl_sample.temporal", "coherent", {"coherent", "stable", "random"},
-            "coherent: the same stratified pattern every frame, so VPLs slide with a moving light; stable: also each "
+            "coherent: the same stratified pattern every frame, so first-bounce VPLs slide with a moving light "
+            "(further-bounce ones, chosen among the sources by weight, still hop between sources); stable: also each "
             "further-bounce source keeps a fixed share of the next bounce's VPLs, so none jumps to another source "
             "(steadier under motion, noisier in a still: the viewer's choice); random: a new pattern every frame "
             "(vpl_sample.seed moved by the frame index), so VPLs jump");
