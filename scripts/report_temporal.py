@@ -2,7 +2,9 @@
 """Temporal stability of the VPLs under a moving light: coherent against random VPL patterns, in one run.
 
     build/venv/bin/python scripts/report_temporal.py -o DIR [--exe build/app/manylights] [--counts 256,1024,4096]
-                                                      [--frames 12] [--size 128x128] [--quick]
+                                                      [--frames 12] [--size 128x128] [--reference-vpls 16384]
+                                                      [--reference-bound inf] [--reference-temporal stable]
+                                                      [--set KEY=VALUE] [--quick]
 
 The spot of scenes/cornell_spot_circling.json circles the ceiling (4 s a turn); a capture sequence renders `--frames`
 frames at 30 fps from t = 0 (3° of the circle a frame) for each VPL count and vpl_sample.temporal = coherent (the same
@@ -24,6 +26,7 @@ report_temporal.csv and captures/. Exit status: 0 success, 1 runtime failure, 2 
 from __future__ import annotations
 
 import argparse
+import shlex
 import shutil
 import sys
 import tempfile
@@ -167,7 +170,7 @@ def build(a, cfg, result: Path):
     for goal in goals:
         md.append(f"\nGoal (1024 VPLs): {goal['temporal']} ≤ 1/4 of random — measured {goal['over_random']:.3f} "
                   f"({'met' if goal['over_random'] <= 0.25 else 'missed'}).\n")
-    command = " ".join(["build/venv/bin/python scripts/report_temporal.py", *(a.argv or ["-o", "DIR"])])
+    command = shlex.join(["build/venv/bin/python", "scripts/report_temporal.py", *(a.argv or ["-o", "DIR"])])
     md.append(f"\n({time.monotonic() - t_start:.0f} s; `{command}`)\n")
     text = "\n".join(md)
     (result / "report_temporal.md").write_text(text)
