@@ -4,6 +4,7 @@
 #   BUILD_DIR   build folder (default: build)
 #   BUILD_TYPE  CMake build type (default: Release)
 #   CMAKE_ARGS  extra CMake arguments (for example -DMANYLIGHTS_SANITIZE=ON)
+#   BUILD_TARGETS  space-separated targets to build (default: all); CI's sanitizer stage builds only the tests
 #   MANYLIGHTS_PYTHON=ON  also create the Python venv "$BUILD_DIR/venv" with the pinned scripts/requirements.txt
 #               (Mitsuba 3, numpy, OpenEXR, flip-evaluator, matplotlib) for scripts/reference.py, scripts/metrics.py
 #               and the refcheck tests; scripts/test.sh sets it. Re-runs skip pip when the pins are installed.
@@ -28,7 +29,12 @@ fi
 
 # shellcheck disable=SC2086
 cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" ${CMAKE_ARGS:-}
-cmake --build "$build_dir" --parallel "$(nproc)"
+if [ -n "${BUILD_TARGETS:-}" ]; then
+  # shellcheck disable=SC2086
+  cmake --build "$build_dir" --parallel "$(nproc)" --target ${BUILD_TARGETS}
+else
+  cmake --build "$build_dir" --parallel "$(nproc)"
+fi
 
 if [ "${MANYLIGHTS_PYTHON:-OFF}" = "ON" ]; then
   venv="$build_dir/venv"
