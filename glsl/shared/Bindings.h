@@ -19,6 +19,7 @@
 #define ML_BINDING_MICRO_FRONTIER 9 // micro's subtree roots (uint node indices)
 #define ML_BINDING_MICRO_TRIANGLES 10 // micro's leaf sub-triangles (three vec4 corners each)
 #define ML_BINDING_INSTANCES 11     // GpuScene's per-mesh transforms (common/instances.glsl), bound by its draws
+#define ML_BINDING_VPL_SHARES 12    // vpl_sample's VPLs per layer of the last shared bounce (float n_l, layerShares)
 
 // ---- Texture units ----
 #define ML_UNIT_GBUFFER_POSITION 0

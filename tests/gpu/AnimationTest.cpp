@@ -245,9 +245,10 @@ namespace ml::gputest {
 namespace {
 
 // vpl_sample.temporal = stable: bounce 2's VPL i comes from the source layerStratum(i) names (flux.w encodes the
-// texel: (layer · size + y) · size + x), and each source's VPLs carry its whole weight, so the bounce's total weight
-// (mean flux) is the same as with the weight-chosen sources of coherent (every VPL there carries W / N): the same
-// light, differently shared.
+// texel: (layer · size + y) · size + x), and each source's VPLs carry its whole weight. coherent: the first VPL of each
+// lit source at the front (VPL l from source l), the source's count its layerShares of the weights (each source's
+// VPLs carry its weight W_l, so summing their mean flux per source recovers W_l). Either way the bounce's total weight
+// is the same: the same light, differently shared.
 class StableVplsGpu : public GpuTest {};
 
 TEST_F(StableVplsGpu, EachSourceKeepsItsShareAndTheBounceItsLight) {
@@ -264,7 +265,9 @@ TEST_F(StableVplsGpu, EachSourceKeepsItsShareAndTheBounceItsLight) {
     const int sources = std::min(r.settings().getInt("vpl_sample.bounce_sources"), perBounce[0]);
     const int size = r.settings().getInt("vpl_sample.bounce_resolution");
     glm::dvec3 total(0.0);
-    int matching = 0, lit = 0;
+    int matching = 0, lit = 0, frontMatching = 0, frontLit = 0;
+    std::vector<double> weight(size_t(sources), 0.0);
+    std::vector<int> counted(size_t(sources), 0);
     for (int i = 0; i < perBounce[1]; ++i) {
       const gpu::VplGpu& v = vpls[size_t(perBounce[0] + i)];
       if (!(v.flux.x + v.flux.y + v.flux.z > 0.0f)) continue;
@@ -273,13 +276,28 @@ TEST_F(StableVplsGpu, EachSourceKeepsItsShareAndTheBounceItsLight) {
       total += glm::dvec3(v.flux);
       const int layer = int(v.flux.w) / (size * size);
       matching += layer == manylight::layerStratum(i, perBounce[1], sources).layer;
+      ASSERT_LT(layer, sources);
+      weight[size_t(layer)] += (double(v.flux.x) + double(v.flux.y) + double(v.flux.z)) / 3.0;
+      ++counted[size_t(layer)];
+      if (i < sources) {
+        ++frontLit;
+        frontMatching += layer == i;
+      }
     }
     totals[mode] = total;
     ASSERT_GT(lit, perBounce[1] * 9 / 10) << mode;
-    if (std::string(mode) == "stable")
+    if (std::string(mode) == "stable") {
       EXPECT_EQ(matching, lit) << "a stable VPL left its source's stratum";
-    else
-      EXPECT_LT(matching, lit) << "coherent chooses sources by weight, not by strata";
+    } else {
+      EXPECT_LT(matching, lit) << "coherent shares by weight, not in equal strata";
+      EXPECT_EQ(frontMatching, frontLit) << "coherent's VPL l is not source l's first";
+      // The shares from the recovered weights: the same counts (a float tie may move one VPL between two sources).
+      const std::vector<float> w(weight.begin(), weight.end());
+      const manylight::LayerShares shares = manylight::layerShares(w, perBounce[1]);
+      int differ = 0;
+      for (int l = 0; l < sources; ++l) differ += shares.count[size_t(l)] != counted[size_t(l)] ? 1 : 0;
+      EXPECT_LE(differ, 2) << "coherent's counts per source are not its layerShares";
+    }
   }
   // Exact for the mean of the channels (the weight); each channel alone is an estimate.
   const double stable = (totals["stable"].x + totals["stable"].y + totals["stable"].z) / 3.0;

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <set>
 
 #include "passes/common/ManyLightMath.h"
 
@@ -263,6 +265,116 @@ TEST(LayerStrata, CoverEveryVplOnceAndCarryEachLayersWeight) {
     carried[size_t(s.layer)] += s.fluxScale * pyramids[size_t(s.layer)].at(0, s.texel.x, s.texel.y);
   }
   for (int l = 0; l < 3; ++l) EXPECT_NEAR(carried[size_t(l)], pyramids[size_t(l)].total(), 1e-9 * pyramids[size_t(l)].total());
+}
+
+// vpl_sample.temporal = coherent (further bounces): every lit layer gets one VPL at the front (VPL l is layer l's
+// first) and the rest by largest remainders in proportion to its weight; every VPL slot is one (layer, j) and every
+// (layer, j < n_l) one slot; unlit layers get none.
+TEST(LayerShares, ProportionalCoverEveryVplOnceAndLeaveUnlitLayersOut) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (const auto& [n, layers] : std::vector<std::pair<int, int>>{{256, 64}, {64, 64}, {1000, 3}, {137, 64}, {300, 256}}) {
+    std::vector<float> w(static_cast<size_t>(layers));
+    for (float& x : w) x = u(rng) < 0.1f ? 0.0f : u(rng) * u(rng) * 4.0f;
+    float sum = 0.0f;
+    int lit = 0;
+    for (float x : w) sum += x, lit += x > 0.0f ? 1 : 0;
+    const LayerShares sh = layerShares(w, n);
+    int total = 0;
+    for (int l = 0; l < layers; ++l) {
+      const int c = sh.count[size_t(l)];
+      total += c;
+      if (w[size_t(l)] > 0.0f) {
+        const double q = double(n - layers) * w[size_t(l)] / sum;
+        EXPECT_GT(double(c), q) << n << "/" << layers << " layer " << l;  // 1 + floor(q) at least
+        EXPECT_LE(double(c), q + 2.0) << n << "/" << layers << " layer " << l;
+      } else {
+        EXPECT_EQ(c, 0);
+      }
+    }
+    EXPECT_EQ(total, lit + (n - layers)) << n << "/" << layers;  // every extra handed out
+    std::set<std::pair<int, int>> seen;
+    int unused = 0;
+    for (int i = 0; i < n; ++i) {
+      const LayerStratum st = sharedStratum(sh, i);
+      if (st.layer < 0) {
+        ++unused;
+        continue;
+      }
+      if (i < layers) EXPECT_EQ(st.layer, i);
+      EXPECT_EQ(st.count, sh.count[size_t(st.layer)]);
+      EXPECT_LT(st.index, st.count);
+      EXPECT_TRUE(seen.insert({st.layer, st.index}).second) << "slot " << i << " repeats a VPL";
+    }
+    EXPECT_EQ(int(seen.size()), total);
+    EXPECT_EQ(unused, layers - lit);
+  }
+}
+
+// The point of the shares: weights drifting smoothly (a moving light) change few layers' counts per step, and a VPL's
+// point within its layer does not depend on the count (a prefix of one sequence). A CDF over all layers moves every
+// layer's boundary once the weights before it have drifted by a slot.
+TEST(LayerShares, SmoothlyDriftingWeightsChangeFewShares) {
+  const int layers = 64, n = 256, steps = 200;
+  std::vector<float> base(static_cast<size_t>(layers));
+  for (int l = 0; l < layers; ++l) base[size_t(l)] = 0.2f + float((l * 37) % 17) / 4.0f;
+  std::vector<int> previous;
+  int changed = 0, cdfChanged = 0;
+  std::vector<int> previousCdf;
+  for (int t = 0; t < steps; ++t) {
+    std::vector<float> w(static_cast<size_t>(layers));
+    for (int l = 0; l < layers; ++l)
+      w[size_t(l)] = base[size_t(l)] * (1.0f + 0.3f * std::sin(0.01f * float(t) * float(1 + l % 5) + float(l)));
+    const std::vector<int> counts = layerShares(w, n).count;
+    // The layer boundaries a CDF over all layers would draw (n stratified points): counts per layer.
+    std::vector<int> cdf(static_cast<size_t>(layers), 0);
+    float sum = 0.0f;
+    for (float x : w) sum += x;
+    float before = 0.0f;
+    for (int l = 0; l < layers; ++l) {
+      const float after = before + w[size_t(l)];
+      cdf[size_t(l)] = int(std::ceil(after / sum * float(n) - 0.5f)) - int(std::ceil(before / sum * float(n) - 0.5f));
+      before = after;
+    }
+    if (!previous.empty())
+      for (int l = 0; l < layers; ++l) {
+        changed += counts[size_t(l)] != previous[size_t(l)] ? 1 : 0;
+        cdfChanged += cdf[size_t(l)] != previousCdf[size_t(l)] ? 1 : 0;
+      }
+    previous = counts;
+    previousCdf = cdf;
+  }
+  const double perStep = double(changed) / double(steps - 1), cdfPerStep = double(cdfChanged) / double(steps - 1);
+  std::printf("layer shares: %.2f of %d layers change their count per step (CDF boundaries: %.2f)\n", perStep, layers,
+              cdfPerStep);
+  EXPECT_LT(perStep, 2.0);
+  EXPECT_EQ(layerSequencePoint(5, 3, glm::vec2(0.25f)), layerSequencePoint(5, 3, glm::vec2(0.25f)));
+  for (uint32_t j = 0; j < 1000; ++j) {
+    const glm::vec2 p = layerSequencePoint(j, 63, glm::vec2(0.9f, 0.3f));
+    ASSERT_TRUE(p.x >= 0.0f && p.x < 1.0f && p.y >= 0.0f && p.y < 1.0f) << j;
+  }
+}
+
+// Each layer's VPLs carry exactly its weight under the shares (Φ = Φ_p W_l / (n_l w_p)).
+TEST(LayerShares, EachLayersVplsCarryItsWeight) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<WeightPyramid> pyramids;
+  for (int l = 0; l < 5; ++l) {
+    std::vector<double> w(16 * 16);
+    for (double& x : w) x = l == 2 ? 0.0 : u(rng) * (l + 1) * (u(rng) < 0.7 ? 1.0 : 0.0);
+    pyramids.push_back(WeightPyramid::build(w, 16, 16));
+  }
+  const int count = 77;
+  std::vector<double> carried(5, 0.0);
+  for (int i = 0; i < count; ++i) {
+    const SampledTexel s = sampleTexelShared(pyramids, i, count, glm::vec2(0.3f, 0.7f));
+    if (s.layer < 0) continue;
+    carried[size_t(s.layer)] += s.fluxScale * pyramids[size_t(s.layer)].at(0, s.texel.x, s.texel.y);
+  }
+  for (int l = 0; l < 5; ++l)
+    EXPECT_NEAR(carried[size_t(l)], pyramids[size_t(l)].total(), 1e-6 * pyramids[size_t(l)].total()) << l;
+  EXPECT_EQ(carried[2], 0.0);
 }
 
 }  // namespace

@@ -263,4 +263,96 @@ inline SampledTexel sampleTexelStratified(const std::vector<WeightPyramid>& laye
   return s;
 }
 
+
+// Proportional layer shares (vpl_sample.temporal = coherent, further bounces, N ≥ L): the first L VPLs are one per
+// layer (VPL l is point 0 of layer l: the next bounce's source l, so a source never changes); the other N − L are
+// shared among the lit layers in proportion to their weights W_l by largest remainders (Hamilton: q_l = (N − L) W_l / W,
+// floor(q_l) each, one more for the k largest remainders), so layer l has n_l = 1 + e_l VPLs (0 when W_l = 0) and a
+// small change of the weights changes few shares. Within a layer VPL j is point j of one shifted R2 sequence
+// (layerSequencePoint: a prefix of the same points whatever n_l), with Φ = Φ_p W_l / (n_l w_p). Computed in float
+// in the same order as sample.comp, so the GPU makes the same choices.
+struct LayerShares {
+  std::vector<int> count;       // n_l
+  std::vector<int> extraFirst;  // where layer l's VPLs 1 … n_l − 1 start among the N − L after the first L
+};
+inline LayerShares layerShares(const std::vector<float>& weights, int total) {
+  const int layers = int(weights.size());
+  LayerShares s;
+  s.count.assign(size_t(layers), 0);
+  s.extraFirst.assign(size_t(layers), 0);
+  const int extras = std::max(total - layers, 0);
+  float sum = 0.0f;
+  for (float w : weights) sum += w;
+  std::vector<float> rem(size_t(layers), -1.0f);
+  std::vector<int> base(size_t(layers), 0);
+  int given = 0;
+  for (int l = 0; l < layers; ++l) {
+    if (!(weights[size_t(l)] > 0.0f) || !(sum > 0.0f)) continue;
+    const float q = float(extras) * weights[size_t(l)] / sum;
+    base[size_t(l)] = std::min(int(std::floor(q)), extras);
+    rem[size_t(l)] = q - std::floor(q);
+    given += base[size_t(l)];
+  }
+  const int k = extras - given;
+  int next = 0;
+  for (int l = 0; l < layers; ++l) {
+    if (rem[size_t(l)] < 0.0f) continue;
+    int rank = 0;
+    for (int m = 0; m < layers; ++m)
+      rank += rem[size_t(m)] > rem[size_t(l)] || (rem[size_t(m)] == rem[size_t(l)] && m < l) ? 1 : 0;
+    int e = base[size_t(l)] + (rank < k ? 1 : 0);
+    e = std::min(e, extras - next);  // (float rounding can never hand out more than there are)
+    s.count[size_t(l)] = 1 + e;
+    s.extraFirst[size_t(l)] = next;
+    next += e;
+  }
+  return s;
+}
+// Which layer VPL i of N belongs to under these shares, and its place j among the layer's n_l (layer −1: unused).
+inline LayerStratum sharedStratum(const LayerShares& s, int i) {
+  const int layers = int(s.count.size());
+  LayerStratum st;
+  st.layer = -1;
+  if (i < layers) {
+    st.layer = s.count[size_t(i)] > 0 ? i : -1;
+    st.index = 0;
+    st.count = s.count[size_t(i)];
+    return st;
+  }
+  const int e = i - layers;
+  for (int l = 0; l < layers; ++l) {
+    if (s.count[size_t(l)] > 1 && e >= s.extraFirst[size_t(l)] && e < s.extraFirst[size_t(l)] + s.count[size_t(l)] - 1) {
+      st.layer = l;
+      st.index = 1 + e - s.extraFirst[size_t(l)];
+      st.count = s.count[size_t(l)];
+      break;
+    }
+  }
+  return st;
+}
+// Point j of layer l's sequence: R2 (the plastic number's Kronecker sequence) in 32-bit fixed point, offset per
+// layer (golden ratio, √2 − 1) and by the bounce's shift. As sample.comp computes it.
+inline glm::vec2 layerSequencePoint(uint32_t j, uint32_t layer, glm::vec2 shift) {
+  const uint32_t bx = j * 3242174889u + layer * 2654435769u, by = j * 2447445414u + layer * 1779033704u;
+  glm::vec2 u(float(bx >> 8u) * (1.0f / 16777216.0f), float(by >> 8u) * (1.0f / 16777216.0f));
+  u += shift;
+  return u - glm::floor(u);
+}
+// The CPU twin of the shared warp: VPL i of `count` (count ≥ layers). Unused gives layer -1.
+inline SampledTexel sampleTexelShared(const std::vector<WeightPyramid>& layers, int i, int count, glm::vec2 shift) {
+  std::vector<float> weights;
+  for (const WeightPyramid& p : layers) weights.push_back(float(p.total()));
+  const LayerStratum st = sharedStratum(layerShares(weights, count), i);
+  SampledTexel s;
+  if (st.layer < 0) return s;
+  const WeightPyramid& p = layers[size_t(st.layer)];
+  const glm::vec2 u = layerSequencePoint(uint32_t(st.index), uint32_t(st.layer), shift);
+  s.layer = st.layer;
+  s.texel = warpThroughPyramid(p, u);
+  const double wp = p.at(0, s.texel.x, s.texel.y);
+  s.fluxScale = wp > 0.0 ? double(weights[size_t(st.layer)]) / (double(st.count) * wp) : 0.0;
+  if (!(wp > 0.0)) s.layer = -1;
+  return s;
+}
+
 }  // namespace ml::manylight

@@ -129,16 +129,21 @@ void VplSamplePass::setup(const FrameContext& c) {
   if (mPyramids.size() < floats * sizeof(float))
     mPyramids = gl::Buffer(floats * sizeof(float), nullptr, "vpl_sample weight pyramids");
   mBounce.resize(bounceResolution, bounceLayers, "vpl_sample.bounce");
+  if (mShares.size() == 0) {
+    const std::vector<float> none(ML_MAX_BOUNCE_SOURCES, 0.0f);
+    mShares = gl::Buffer(none.size() * sizeof(float), none.data(), "vpl_sample shares");
+  }
   c.resources.put("vpl_sample.bounce_flux", &mBounce.ownFlux());
 }
 
 void VplSamplePass::sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux,
                                int layers, int count, int first, int bounce, int stream, const FrameContext& c,
-                               bool stratify) {
+                               LayerSampling sampling) {
   const int resolution = flux.width();
   const int pyramidSize = pyramidSizeFor(resolution);
   const int levels = levelsFor(pyramidSize);
   mPyramids.bindStorage(ML_BINDING_VPL_WEIGHTS);
+  mShares.bindStorage(ML_BINDING_VPL_SHARES);
   c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
   position.bind(ML_UNIT_RSM_POSITION);
   normal.bind(ML_UNIT_RSM_NORMAL);
@@ -173,8 +178,9 @@ void VplSamplePass::sampleFrom(const gl::Texture& position, const gl::Texture& n
   mSample.set("uBounce", bounce);
   mSample.set("uShift", random.shift);
   // Every layer needs a VPL of its own (a stratum with none would lose its light): fewer VPLs than layers are
-  // chosen by weight.
-  mSample.set("uStratifyLayers", stratify && layers > 1 && count >= layers ? 1 : 0);
+  // chosen by weight (execute() asks for no shares then).
+  const bool strata = layers > 1 && count >= layers;
+  mSample.set("uStratifyLayers", !strata ? 0 : sampling == LayerSampling::Fixed ? 1 : sampling == LayerSampling::Shared ? 2 : 0);
   gl::dispatchCompute(groups(count, kSampleGroup), 1, 1);
   gl::memoryBarrierAll();
 }
@@ -185,9 +191,17 @@ void VplSamplePass::bindBounceTransmittance(const FrameContext& c, gl::Program& 
   program.set("uVplTransmittance", medium ? ML_VPL_TRANSMITTANCE_MARCH : ML_VPL_TRANSMITTANCE_NONE);
 }
 
-void VplSamplePass::renderBounceRsm(int sources, int previousFirst, int previousCount, float offset,
+void VplSamplePass::setSource(gl::Program& program, int s, int sources, int previousFirst, int previousCount,
+                              float offset, bool fromShares) {
+  program.set("uSourceVpl",
+              previousFirst + (fromShares ? s : manylight::bounceSourceIndex(s, sources, previousCount, offset)));
+  program.set("uSourceShare", fromShares ? s : -1);
+}
+
+void VplSamplePass::renderBounceRsm(int sources, int previousFirst, int previousCount, float offset, bool fromShares,
                                     const FrameContext& c) {
   c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
+  mShares.bindStorage(ML_BINDING_VPL_SHARES);
   mBounceRsm.use();
   bindBounceTransmittance(c, mBounceRsm);
   mBounceRsm.set("uResolution", mBounce.resolution());
@@ -199,7 +213,7 @@ void VplSamplePass::renderBounceRsm(int sources, int previousFirst, int previous
   for (int s = 0; s < mBounce.layers(); ++s) {
     mBounce.bindAndClear(s);  // leaves the depth test on (Less) with writes
     if (s >= sources) continue;
-    mBounceRsm.set("uSourceVpl", previousFirst + manylight::bounceSourceIndex(s, sources, previousCount, offset));
+    setSource(mBounceRsm, s, sources, previousFirst, previousCount, offset, fromShares);
     c.gpuScene.drawFineWithMaterials(mBounceRsm);
   }
   gl::setClipDistances(0);
@@ -256,12 +270,13 @@ void VplSamplePass::buildBouncePoints(const FrameContext& c, int pointsPerSource
   mPoints = gl::Buffer(data.size() * sizeof(glm::vec4), data.data(), "vpl_sample bounce points");
 }
 
-void VplSamplePass::splatBounceRsm(int sources, int previousFirst, int previousCount, float offset,
+void VplSamplePass::splatBounceRsm(int sources, int previousFirst, int previousCount, float offset, bool fromShares,
                                    const FrameContext& c) {
   const int points = c.settings.getInt("vpl_sample.bounce_points");
   buildBouncePoints(c, points, mBounce.layers());
   c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
   mPoints.bindStorage(ML_BINDING_BOUNCE_POINTS);
+  mShares.bindStorage(ML_BINDING_VPL_SHARES);
   mBouncePoints.use();
   bindBounceTransmittance(c, mBouncePoints);
   mBouncePoints.set("uResolution", mBounce.resolution());
@@ -273,7 +288,7 @@ void VplSamplePass::splatBounceRsm(int sources, int previousFirst, int previousC
   for (int s = 0; s < mBounce.layers(); ++s) {
     mBounce.bindAndClear(s);
     if (s >= sources) continue;
-    mBouncePoints.set("uSourceVpl", previousFirst + manylight::bounceSourceIndex(s, sources, previousCount, offset));
+    setSource(mBouncePoints, s, sources, previousFirst, previousCount, offset, fromShares);
     mBouncePoints.set("uFirstPoint", s * points);
     // Nearest point per texel, then every point of that nearest surface added up.
     mBouncePoints.set("uPass", 0);
@@ -386,27 +401,44 @@ void VplSamplePass::execute(const FrameContext& c) {
     const std::vector<gpu::VplGpu> unused(size_t(fromSpots), gpu::VplGpu{});
     vpls.update(0, unused.size() * sizeof(gpu::VplGpu), unused.data());
   }
-  auto continuePaths = [&](int previousFirst, int previousCount, int count, int first, int bounce, int stream) {
-    const int sources = std::min({c.settings.getInt("vpl_sample.bounce_sources"), previousCount, mBounce.layers()});
+  const std::string temporal = c.settings.getEnum("vpl_sample.temporal");
+  // sharedSources: how many layers the previous bounce was shared among (LayerSampling::Shared), 0 if it was not.
+  auto continuePaths = [&](int previousFirst, int previousCount, int sharedSources, int count, int first, int bounce,
+                           int stream) {
+    int sources = std::min({c.settings.getInt("vpl_sample.bounce_sources"), previousCount, mBounce.layers()});
+    // A shared bounce's first VPL of each layer is a source (it stands for its layer's n_l VPLs).
+    const bool fromShares = sharedSources > 0 && sharedSources <= sources;
+    if (fromShares) sources = sharedSources;
     const float offset = manylight::bounceRandom(seed, stream).sourceOffset;
     if (ismBounces)
-      splatBounceRsm(sources, previousFirst, previousCount, offset, c);
+      splatBounceRsm(sources, previousFirst, previousCount, offset, fromShares, c);
     else
-      renderBounceRsm(sources, previousFirst, previousCount, offset, c);
+      renderBounceRsm(sources, previousFirst, previousCount, offset, fromShares, c);
     gl::resetState();
-    // Stable VPLs: each source keeps its share of the next bounce (chosen by weight, a VPL near a boundary of the
-    // layers' cumulative weights jumps to another source, across the room, as the light moves and the weights of
-    // all the sources before it drift).
+    // coherent: shares in proportion to the sources' weights, each source's VPLs a prefix of one sequence, so a
+    // moving light changes few shares and moves no VPL to another source (chosen by one CDF over the sources'
+    // weights, a VPL near a boundary would jump across the room as the weights of all the sources before it
+    // drift); stable: fixed shares.
+    const bool strata = sources > 1 && count >= sources;
+    const LayerSampling sampling = temporal == "stable"                ? LayerSampling::Fixed
+                                   : temporal == "coherent" && strata ? LayerSampling::Shared
+                                                                      : LayerSampling::ByWeight;
     sampleFrom(mBounce.position(), mBounce.normal(), mBounce.flux(), sources, count, first, bounce, stream, c,
-               c.settings.getEnum("vpl_sample.temporal") == "stable");
+               sampling);
+    return sampling == LayerSampling::Shared ? sources : 0;
   };
-  if (fromEmitters > 0) continuePaths(emitterFirst, emitterVpls, fromEmitters, fromSpots, 1, kEmitterBounceStream);
-  int first = 0;
+  // The emitters' first bounce shares bounce 1's range with the spot lights' VPLs: the next bounce spreads its
+  // sources over all of them.
+  if (fromEmitters > 0) continuePaths(emitterFirst, emitterVpls, 0, fromEmitters, fromSpots, 1, kEmitterBounceStream);
+  int first = 0, shared = 0;
   for (int b = 1; b < bounces; ++b) {
     const int previousFirst = first, previousCount = counts[size_t(b - 1)];
     first += previousCount;
-    if (counts[size_t(b)] == 0) continue;
-    continuePaths(previousFirst, previousCount, counts[size_t(b)], first, b + 1, b + 1);
+    if (counts[size_t(b)] == 0) {
+      shared = 0;
+      continue;
+    }
+    shared = continuePaths(previousFirst, previousCount, shared, counts[size_t(b)], first, b + 1, b + 1);
   }
 }
 

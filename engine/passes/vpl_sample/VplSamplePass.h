@@ -35,14 +35,24 @@ class VplSamplePass final : public Pass {
  private:
   // Builds the weight pyramids of `layers` layers of the RSM in (position, normal, flux) and writes `count`
   // VPLs from index `first` on.
-  // stratify: each layer (a further-bounce source) gets its fixed share of the VPLs (manylight::layerStratum), so a
-  // VPL stays with its source from frame to frame; otherwise the layer is chosen by its weight.
+  // How the VPLs are shared among the layers: chosen by weight (one CDF over all layers); fixed shares
+  // (manylight::layerStratum: a VPL stays with its source); or shares in proportion to the weights with the first
+  // VPL of each layer at the front (manylight::layerShares: the next bounce's sources, n_l left in mShares).
+  enum class LayerSampling { ByWeight, Fixed, Shared };
   void sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux, int layers,
-                  int count, int first, int bounce, int stream, const FrameContext& c, bool stratify = false);
+                  int count, int first, int bounce, int stream, const FrameContext& c,
+                  LayerSampling sampling = LayerSampling::ByWeight);
   int emitterShareOfFirstBounce(const FrameContext& c, int firstBounce, bool spots, bool emitters);
-  void renderBounceRsm(int sources, int previousFirst, int previousCount, float offset, const FrameContext& c);
+  // fromShares: the previous bounce was sampled with LayerSampling::Shared from `sources` layers, so source s is its
+  // VPL s (the first of layer s) and carries that layer's share; otherwise sources are spread evenly over it.
+  void renderBounceRsm(int sources, int previousFirst, int previousCount, float offset, bool fromShares,
+                       const FrameContext& c);
   // bounce_visibility = ism: the same maps splatted from surface points (imperfect RSMs).
-  void splatBounceRsm(int sources, int previousFirst, int previousCount, float offset, const FrameContext& c);
+  void splatBounceRsm(int sources, int previousFirst, int previousCount, float offset, bool fromShares,
+                      const FrameContext& c);
+  // The source of bounce RSM s: its VPL index, and the share it is weighted by (uSourceShare, −1: uSourceScale).
+  static void setSource(gl::Program& program, int s, int sources, int previousFirst, int previousCount, float offset,
+                        bool fromShares);
   void buildBouncePoints(const FrameContext& c, int pointsPerSource, int sources);
   // Scenes with a medium: the random walks (CPU, MediaWalk.h) uploaded after the surface VPLs.
   void walkMedium(const FrameContext& c);
@@ -53,6 +63,7 @@ class VplSamplePass final : public Pass {
   int mPointSlices = 0, mPointsPerSlice = 0;
   const Scene* mPointScene = nullptr;
   gl::Buffer mPyramids;
+  gl::Buffer mShares;  // float n_l per layer of the last bounce sampled with LayerSampling::Shared
   RsmTargets mBounce;
   std::unique_ptr<MediaWalker> mWalker;
   const Scene* mWalkScene = nullptr;

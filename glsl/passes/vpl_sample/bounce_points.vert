@@ -11,6 +11,7 @@
 #include "common/vpls.glsl"
 // vpl_light: the medium between the source and the point (marched; vpl_transmittance runs later).
 #include "common/vpl_light.glsl"
+#include "passes/vpl_sample/source_scale.glsl"
 
 struct BouncePoint {
   vec4 positionArea;  // xyz: world position (m), w: area it stands for (m²)
@@ -20,7 +21,6 @@ struct BouncePoint {
 layout(std430, binding = ML_BINDING_BOUNCE_POINTS) readonly buffer BouncePoints { BouncePoint uPoints[]; };
 
 uniform int uSourceVpl;
-uniform float uSourceScale;  // 1 / the probability that this source was chosen
 uniform int uFirstPoint;     // the source's slice
 uniform int uResolution;     // texels a side
 uniform float uFar;          // m
@@ -63,5 +63,5 @@ void main() {
   vNormal = dot(pt.normal.xyz, worldDir) > 0.0 ? -pt.normal.xyz : pt.normal.xyz;  // facing the source
   vPosition = pt.positionArea.xyz;
   vFlux = pt.albedo.rgb * vpl.flux.rgb *
-          (uSourceScale * dir.z * ML_INV_PI * solidAngle * vplTransmittance(uSourceVpl, vpl, vPosition));
+          (sourceScale() * dir.z * ML_INV_PI * solidAngle * vplTransmittance(uSourceVpl, vpl, vPosition));
 }

@@ -9,13 +9,13 @@
 #include "common/vpl_light.glsl"
 #include "common/vpls.glsl"
 #include "shared/Bindings.h"
+#include "passes/vpl_sample/source_scale.glsl"
 
 layout(location = 0) in vec3 vPosition;
 layout(location = 1) in vec3 vNormal;
 layout(location = 2) in vec2 vUv;
 
 uniform int uSourceVpl;
-uniform float uSourceScale;  // 1 / the probability that this source was chosen (previous count / sources)
 uniform int uResolution;     // texels a side
 uniform float uFar;          // m: distances are stored divided by this
 uniform vec3 uAlbedo;
@@ -65,7 +65,7 @@ void main() {
   float omega = paraboloidSolidAngleDensity(uv) * texelArea;
   oPosition = vec4(p, 1.0);
   oNormal = vec4(sn, 1.0);
-  oFlux = vec4(albedo * vpl.flux.rgb * (uSourceScale * local.z * ML_INV_PI * omega * vplTransmittance(uSourceVpl, vpl, p)),
+  oFlux = vec4(albedo * vpl.flux.rgb * (sourceScale() * local.z * ML_INV_PI * omega * vplTransmittance(uSourceVpl, vpl, p)),
                omega);
   gl_FragDepth = clamp(dist / uFar, 0.0, 1.0);
 }

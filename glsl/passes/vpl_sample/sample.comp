@@ -16,7 +16,10 @@ uniform int uCount;     // N: VPLs of this bounce
 uniform int uFirst;     // index of the first of them in the VPL list
 uniform int uBounce;    // 1 = lit by the spot lights
 uniform vec2 uShift;    // Cranley–Patterson rotation (from vpl_sample.seed)
-uniform int uStratifyLayers;  // 1: each layer gets a fixed share of the VPLs (ManyLightMath.h, layerStratum)
+// 1: each layer gets a fixed share of the VPLs (ManyLightMath.h, layerStratum); 2: shares in proportion to the
+// layers' weights, the first L VPLs one per layer (layerShares, sharedStratum), n_l written to uShares
+uniform int uStratifyLayers;
+layout(std430, binding = ML_BINDING_VPL_SHARES) writeonly buffer VplShares { float uShares[]; };
 
 // Largest float below 1: u stays in [0, 1) after rescaling.
 const float ML_ONE_MINUS_EPSILON = 0.99999994;
@@ -68,8 +71,105 @@ void writeVpl(inout VplGpu vpl, ivec2 t, int layer, float scale) {
   vpl.flux = vec4(flux, float((layer * rsmSize + t.y) * rsmSize + t.x));
 }
 
+// Proportional shares (uStratifyLayers = 2), the same in every workgroup, in float in layerShares' order.
+shared float sRem[ML_MAX_BOUNCE_SOURCES];
+shared int sCount[ML_MAX_BOUNCE_SOURCES];
+shared int sExtraFirst[ML_MAX_BOUNCE_SOURCES];
+shared int sGiven;
+
+const uint ML_R2_A1 = 3242174889u, ML_R2_A2 = 2447445414u;           // the plastic number's R2 steps, 2^-32 units
+const uint ML_LAYER_B1 = 2654435769u, ML_LAYER_B2 = 1779033704u;     // per-layer offsets (golden ratio, √2 − 1)
+vec2 layerSequencePoint(uint j, uint layer) {
+  uvec2 b = uvec2(j * ML_R2_A1 + layer * ML_LAYER_B1, j * ML_R2_A2 + layer * ML_LAYER_B2);
+  vec2 u = vec2(b >> 8u) * (1.0 / 16777216.0) + uShift;
+  return u - floor(u);
+}
+
+void computeShares(int extras) {
+  uint t = gl_LocalInvocationID.x;
+  float sum = 0.0;
+  for (int l = 0; l < uLayers; ++l) sum += uWeights[weightIndex(l, uLevels - 1, ivec2(0))];
+  if (t == 0u) sGiven = 0;
+  barrier();
+  for (int l = int(t); l < uLayers; l += int(gl_WorkGroupSize.x)) {
+    float w = uWeights[weightIndex(l, uLevels - 1, ivec2(0))];
+    float rem = -1.0;
+    int base = 0;
+    if (w > 0.0 && sum > 0.0) {
+      float q = float(extras) * w / sum;
+      base = min(int(floor(q)), extras);
+      rem = q - floor(q);
+    }
+    sRem[l] = rem;
+    sCount[l] = base;
+  }
+  barrier();
+  if (t == 0u) {
+    int given = 0;
+    for (int l = 0; l < uLayers; ++l) given += sCount[l];
+    sGiven = given;
+  }
+  barrier();
+  int k = extras - sGiven;
+  for (int l = int(t); l < uLayers; l += int(gl_WorkGroupSize.x)) {
+    float rem = sRem[l];
+    if (rem < 0.0) continue;
+    int rank = 0;
+    for (int m = 0; m < uLayers; ++m) rank += (sRem[m] > rem || (sRem[m] == rem && m < l)) ? 1 : 0;
+    sCount[l] += rank < k ? 1 : 0;  // extras for now; 1 + e below
+  }
+  barrier();
+  if (t == 0u) {
+    int next = 0;
+    for (int l = 0; l < uLayers; ++l) {
+      if (sRem[l] < 0.0) {
+        sCount[l] = 0;
+        sExtraFirst[l] = next;
+        continue;
+      }
+      int e = min(sCount[l], extras - next);
+      sCount[l] = 1 + e;
+      sExtraFirst[l] = next;
+      next += e;
+    }
+  }
+  barrier();
+  if (gl_WorkGroupID.x == 0u)
+    for (int l = int(t); l < uLayers; l += int(gl_WorkGroupSize.x)) uShares[l] = float(sCount[l]);
+}
+
 void main() {
   int i = int(gl_GlobalInvocationID.x);
+  if (uStratifyLayers == 2) {
+    computeShares(max(uCount - uLayers, 0));
+    if (i >= uCount) return;
+    VplGpu vpl;
+    vpl.positionBounce = vec4(0.0);
+    vpl.normal = vec4(0.0, 0.0, 1.0, 0.0);
+    vpl.flux = vec4(0.0);
+    int layer = -1, j = 0;
+    if (i < uLayers) {
+      layer = sCount[i] > 0 ? i : -1;
+    } else {
+      int e = i - uLayers;
+      for (int l = 0; l < uLayers; ++l) {
+        if (sCount[l] > 1 && e >= sExtraFirst[l] && e < sExtraFirst[l] + sCount[l] - 1) {
+          layer = l;
+          j = 1 + e - sExtraFirst[l];
+          break;
+        }
+      }
+    }
+    if (layer >= 0) {
+      int top = uLevels - 1;
+      float w = uWeights[weightIndex(layer, top, ivec2(0))];
+      ivec2 t = descend(layer, top, layerSequencePoint(uint(j), uint(layer)));
+      float wp = uWeights[weightIndex(layer, 0, t)];
+      if (wp > 0.0) writeVpl(vpl, t, layer, w / (float(sCount[layer]) * wp));
+    }
+    uVpls[uFirst + i] = vpl;
+    return;
+  }
   if (i >= uCount) return;
   vec2 u = vec2((float(i) + 0.5) / float(uCount), radicalInverse2(uint(i))) + uShift;
   u -= floor(u);
