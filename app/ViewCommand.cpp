@@ -182,9 +182,6 @@ int viewCommand(int argc, char** argv) {
   // The viewer recomputes only what a frame changes (the camera moving alone keeps the VPLs) unless told otherwise.
   if (!settings.has("render.incremental") && !overrides.has("render.incremental"))
     settings.set("render.incremental", true, "viewer", "");
-  // Under motion the steadiest VPLs (no VPL changes its further-bounce source from frame to frame).
-  if (!settings.has("vpl_sample.temporal") && !overrides.has("vpl_sample.temporal"))
-    settings.set("vpl_sample.temporal", "stable", "viewer", "");
   settings.merge(overrides);
   const glm::ivec2 initial = settings.getInt2("render.size");
 

@@ -76,8 +76,8 @@ def main(argv=None) -> int:
                     help="vpl_gather.bound of the reference (default inf: unclamped; a number: the flicker of the VPL "
                          "sampling alone, without the clamping's bias)")
     ap.add_argument("--reference-temporal", default="stable", choices=MODES,
-                    help="vpl_sample.temporal of the reference (default stable: its further-bounce VPLs do not hop "
-                         "between sources, so its own frame-to-frame change is the least noisy)")
+                    help="vpl_sample.temporal of the reference (default stable: its further-bounce VPLs never change "
+                         "source, so its own frame-to-frame change is steady; coherent is as steady since its shares)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a setting for our frames and the reference (repeatable)")
     ap.add_argument("--quick", action="store_true", help="24x24, 3 frames, few VPLs: checks that it runs")

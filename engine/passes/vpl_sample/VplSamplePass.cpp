@@ -77,11 +77,11 @@ void VplSamplePass::registerSettings(PropertyRegistry& r) {
            "light bounces the VPLs carry (1: one-bounce indirect; more: further RSMs rendered from VPLs)");
   r.addInt("vpl_sample.seed", 1, 0, 2147483647, "", "seed of the sample pattern's rotation (deterministic)");
   r.addEnum("vpl_sample.temporal", "coherent", {"coherent", "stable", "random"},
-            "coherent: the same stratified pattern every frame, so first-bounce VPLs slide with a moving light "
-            "(further-bounce ones, chosen among the sources by weight, still hop between sources); stable: also each "
-            "further-bounce source keeps a fixed share of the next bounce's VPLs, so none jumps to another source "
-            "(steadier under motion, noisier in a still: the viewer's choice); random: a new pattern every frame "
-            "(vpl_sample.seed moved by the frame index), so VPLs jump");
+            "coherent: the same stratified pattern every frame, so VPLs slide with a moving light: first-bounce ones "
+            "by one stratified warp; further-bounce ones shared among the sources in proportion to their weights "
+            "(largest remainders, so a drifting weight changes few shares), each source's VPLs a prefix of one R2 "
+            "sequence, so none jumps to another source; stable: fixed equal shares instead (as steady, noisier in a "
+            "still); random: a new pattern every frame (vpl_sample.seed moved by the frame index), so VPLs jump");
   r.addInt("vpl_sample.bounce_sources", 64, 1, ML_MAX_BOUNCE_SOURCES, "VPLs",
            "VPLs of a bounce that render a paraboloid RSM to continue their paths into the next bounce");
   r.addInt("vpl_sample.bounce_resolution", 64, 16, 512, "texels", "width and height of each further-bounce RSM");
