@@ -9,6 +9,7 @@
 #include "image/Metrics.h"
 #include "passes/common/ManyLightMath.h"
 #include "passes/ism/IsmPass.h"
+#include "passes/vpl_sample/VplSamplePass.h"
 #include "shared/Vpl.h"
 #include "scene/ScenePose.h"
 
@@ -303,6 +304,75 @@ TEST_F(StableVplsGpu, EachSourceKeepsItsShareAndTheBounceItsLight) {
   const double stable = (totals["stable"].x + totals["stable"].y + totals["stable"].z) / 3.0;
   const double coherent = (totals["coherent"].x + totals["coherent"].y + totals["coherent"].z) / 3.0;
   EXPECT_NEAR(stable, coherent, 1e-4 * coherent);
+}
+
+// coherent, an open scene (a wide box on a floor, lit from above: the VPLs on its top see nothing above them):
+// sources that see nothing give their layer no VPLs, and the next
+// bounce's source table (sample.comp, CPU twin sharedSources) splits the layers with the most VPLs per source into
+// those empty sources, so the next bounce keeps all its sources. The table the GPU wrote equals the CPU's for the
+// counts per source the VPLs show, every lit layer's sources stand for its n_l VPLs together, and each source VPL
+// belongs to its layer.
+TEST_F(StableVplsGpu, UnlitSourcesAreRefilledFromTheFullestOnes) {
+  const Scene scene = loadSceneText(R"({
+    "version": 1,
+    "camera": {"position": [0, 2.5, 4], "target": [0, 0.2, 0], "up": [0, 1, 0], "fov_y_deg": 40},
+    "materials": {"white": {"albedo": [0.7, 0.7, 0.7]}},
+    "objects": [
+      {"type": "quad", "name": "floor", "material": "white", "size": [6, 6],
+       "transform": {"rotate_deg": [1, 0, 0, -90]}},
+      {"type": "box", "name": "table", "material": "white", "size": [1.6, 0.4, 1.6],
+       "transform": {"translate": [0, 0.2, 0]}}
+    ],
+    "lights": [{"type": "spot", "name": "key", "position": [0, 3, 0], "direction": [0, -1, 0],
+                "intensity": [20, 20, 20], "cutoff_angle_deg": 35, "beam_width_deg": 30}]
+  })");
+  const int count = 512;
+  Renderer r(scene, makeSettings(scene, {32, 32}, {"vpl_sample.count=" + std::to_string(count), "vpl_sample.bounces=2"}));
+  r.render(scene.camera, 0, 0.0);
+  const std::vector<int> perBounce = manylight::vplCountsPerBounce(count, 2);
+  const int sources = std::min(r.settings().getInt("vpl_sample.bounce_sources"), perBounce[0]);
+  const int size = r.settings().getInt("vpl_sample.bounce_resolution");
+  std::vector<gpu::VplGpu> vpls(static_cast<size_t>(count));
+  r.resources().getBuffer("vpl_sample.vpls").read(0, vpls.size() * sizeof(gpu::VplGpu), vpls.data());
+  std::vector<double> weight(size_t(sources), 0.0);
+  std::vector<int> counted(size_t(sources), 0);
+  for (int i = 0; i < perBounce[1]; ++i) {
+    const gpu::VplGpu& v = vpls[size_t(perBounce[0] + i)];
+    if (!(v.flux.x + v.flux.y + v.flux.z > 0.0f)) continue;
+    const int layer = int(v.flux.w) / (size * size);
+    ASSERT_LT(layer, sources);
+    weight[size_t(layer)] += (double(v.flux.x) + double(v.flux.y) + double(v.flux.z)) / 3.0;
+    ++counted[size_t(layer)];
+  }
+  // The GPU's shares as its VPLs show them (the layout of sharedStratum), and the CPU's table for them.
+  manylight::LayerShares shares;
+  shares.count = counted;
+  shares.extraFirst.assign(size_t(sources), 0);
+  int next = 0, unlit = 0;
+  for (int l = 0; l < sources; ++l) {
+    shares.extraFirst[size_t(l)] = next;
+    next += std::max(counted[size_t(l)] - 1, 0);
+    unlit += counted[size_t(l)] == 0 ? 1 : 0;
+  }
+  std::printf("box on a floor, bounce 2: %d of %d sources see nothing\n", unlit, sources);
+  ASSERT_GT(unlit, 0) << "the scene no longer exercises empty sources";
+  const std::vector<manylight::SharedSource> expected = manylight::sharedSources(shares);
+  const auto* pass = dynamic_cast<const VplSamplePass*>(r.findPass("vpl_sample"));
+  ASSERT_NE(pass, nullptr);
+  std::vector<manylight::SharedSource> table(static_cast<size_t>(sources));
+  pass->sharedSourceTable().read(0, table.size() * sizeof(manylight::SharedSource), table.data());
+  std::vector<double> standsFor(size_t(sources), 0.0);
+  int refilled = 0;
+  for (int s = 0; s < sources; ++s) {
+    EXPECT_EQ(table[size_t(s)].slot, expected[size_t(s)].slot) << "source " << s;
+    EXPECT_FLOAT_EQ(table[size_t(s)].scale, expected[size_t(s)].scale) << "source " << s;
+    if (!(table[size_t(s)].scale > 0.0f)) continue;
+    const int layer = int(vpls[size_t(perBounce[0] + table[size_t(s)].slot)].flux.w) / (size * size);
+    standsFor[size_t(layer)] += double(table[size_t(s)].scale);
+    refilled += counted[size_t(s)] == 0 ? 1 : 0;
+  }
+  for (int l = 0; l < sources; ++l) EXPECT_NEAR(standsFor[size_t(l)], double(counted[size_t(l)]), 1e-4) << "layer " << l;
+  EXPECT_EQ(refilled, unlit) << "an empty source was not refilled (there are VPLs to split)";
 }
 
 }  // namespace

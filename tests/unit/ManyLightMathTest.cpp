@@ -301,13 +301,46 @@ TEST(LayerShares, ProportionalCoverEveryVplOnceAndLeaveUnlitLayersOut) {
         ++unused;
         continue;
       }
-      if (i < layers) EXPECT_EQ(st.layer, i);
+      if (i < layers) {
+        EXPECT_EQ(st.layer, i);
+      }
       EXPECT_EQ(st.count, sh.count[size_t(st.layer)]);
       EXPECT_LT(st.index, st.count);
       EXPECT_TRUE(seen.insert({st.layer, st.index}).second) << "slot " << i << " repeats a VPL";
     }
     EXPECT_EQ(int(seen.size()), total);
     EXPECT_EQ(unused, layers - lit);
+  }
+}
+
+// The next bounce's sources from a shared bounce: a lit layer's sources together stand for its n_l VPLs, each is a
+// VPL of that layer, no VPL twice, and every unlit layer's source is refilled while some layer has VPLs to split.
+TEST(LayerShares, SourcesStandForEachLayersVplsAndRefillUnlitOnes) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (const auto& [n, layers] : std::vector<std::pair<int, int>>{{256, 64}, {70, 64}, {64, 64}, {600, 256}}) {
+    std::vector<float> w(static_cast<size_t>(layers));
+    for (float& x : w) x = u(rng) < 0.35f ? 0.0f : u(rng) + 0.01f;
+    const LayerShares sh = layerShares(w, n);
+    const std::vector<SharedSource> src = sharedSources(sh);
+    ASSERT_EQ(int(src.size()), layers);
+    std::vector<double> standsFor(static_cast<size_t>(layers), 0.0);
+    std::set<int> slots;
+    int unlit = 0, refilled = 0, splittable = 0;
+    for (int l = 0; l < layers; ++l) {
+      unlit += sh.count[size_t(l)] == 0 ? 1 : 0;
+      splittable += std::max(sh.count[size_t(l)] - 1, 0);
+    }
+    for (int s = 0; s < layers; ++s) {
+      if (!(src[size_t(s)].scale > 0.0f)) continue;
+      const LayerStratum st = sharedStratum(sh, src[size_t(s)].slot);
+      ASSERT_GE(st.layer, 0) << "source " << s << " is an unused slot";
+      EXPECT_TRUE(slots.insert(src[size_t(s)].slot).second) << "slot " << src[size_t(s)].slot << " twice";
+      standsFor[size_t(st.layer)] += double(src[size_t(s)].scale);
+      refilled += sh.count[size_t(s)] == 0 ? 1 : 0;
+    }
+    for (int l = 0; l < layers; ++l) EXPECT_NEAR(standsFor[size_t(l)], double(sh.count[size_t(l)]), 1e-4) << l;
+    EXPECT_EQ(refilled, std::min(unlit, splittable)) << n << "/" << layers;
   }
 }
 

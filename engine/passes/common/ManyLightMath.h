@@ -270,7 +270,8 @@ inline SampledTexel sampleTexelStratified(const std::vector<WeightPyramid>& laye
 // floor(q_l) each, one more for the k largest remainders), so layer l has n_l = 1 + e_l VPLs (0 when W_l = 0) and a
 // small change of the weights changes few shares. Within a layer VPL j is point j of one shifted R2 sequence
 // (layerSequencePoint: a prefix of the same points whatever n_l), with Φ = Φ_p W_l / (n_l w_p). Computed in float
-// in the same order as sample.comp, so the GPU makes the same choices.
+// in the same order as sample.comp, so the GPU makes the same choices up to rounding (a remainder tie, a quota at an
+// integer: GLSL's division and the GPU's float pyramid sums may differ from these in the last bit).
 struct LayerShares {
   std::vector<int> count;       // n_l
   std::vector<int> extraFirst;  // where layer l's VPLs 1 … n_l − 1 start among the N − L after the first L
@@ -329,6 +330,45 @@ inline LayerStratum sharedStratum(const LayerShares& s, int i) {
     }
   }
   return st;
+}
+// The next bounce's sources drawn from a shared bounce: source l is layer l's first VPL (slot l), standing for its
+// n_l VPLs; an unlit layer's source goes to the layer with the most VPLs per source so far (ties: the lowest), which
+// it splits: that layer's next VPL, each of its p sources then standing for n_m / p (unbiased: each is a sample of
+// the layer). Unlit and no layer left to split: weight 0. As sample.comp writes them.
+struct SharedSource {
+  int slot = 0;       // the VPL, counted from the bounce's first
+  float scale = 0.0f;  // the VPLs of its layer it stands for
+};
+inline std::vector<SharedSource> sharedSources(const LayerShares& s) {
+  const int layers = int(s.count.size());
+  const size_t n = static_cast<size_t>(layers);
+  std::vector<int> parts(n, 0), donor(n, -1), part(n, 0);
+  for (int l = 0; l < layers; ++l) parts[size_t(l)] = s.count[size_t(l)] > 0 ? 1 : 0;
+  for (int u = 0; u < layers; ++u) {
+    if (s.count[size_t(u)] > 0) continue;
+    int best = -1;
+    for (int m = 0; m < layers; ++m) {
+      if (parts[size_t(m)] == 0 || parts[size_t(m)] >= s.count[size_t(m)]) continue;
+      if (best < 0 || int64_t(s.count[size_t(m)]) * parts[size_t(best)] > int64_t(s.count[size_t(best)]) * parts[size_t(m)])
+        best = m;
+    }
+    if (best < 0) break;
+    donor[size_t(u)] = best;
+    part[size_t(u)] = parts[size_t(best)]++;
+  }
+  std::vector<SharedSource> out(n);
+  for (int l = 0; l < layers; ++l) {
+    SharedSource& e = out[size_t(l)];
+    e.slot = l;
+    if (s.count[size_t(l)] > 0) {
+      e.scale = float(s.count[size_t(l)]) / float(parts[size_t(l)]);
+    } else if (donor[size_t(l)] >= 0) {
+      const int m = donor[size_t(l)];
+      e.slot = layers + s.extraFirst[size_t(m)] + part[size_t(l)] - 1;
+      e.scale = float(s.count[size_t(m)]) / float(parts[size_t(m)]);
+    }
+  }
+  return out;
 }
 // Point j of layer l's sequence: R2 (the plastic number's Kronecker sequence) in 32-bit fixed point, offset per
 // layer (golden ratio, √2 − 1) and by the bounce's shift. As sample.comp computes it.

@@ -130,8 +130,9 @@ void VplSamplePass::setup(const FrameContext& c) {
     mPyramids = gl::Buffer(floats * sizeof(float), nullptr, "vpl_sample weight pyramids");
   mBounce.resize(bounceResolution, bounceLayers, "vpl_sample.bounce");
   if (mShares.size() == 0) {
-    const std::vector<float> none(ML_MAX_BOUNCE_SOURCES, 0.0f);
-    mShares = gl::Buffer(none.size() * sizeof(float), none.data(), "vpl_sample shares");
+    const std::vector<manylight::SharedSource> none(ML_MAX_BOUNCE_SOURCES);
+    static_assert(sizeof(manylight::SharedSource) == 8, "source.glsl's SourceEntry: int slot, float scale");
+    mShares = gl::Buffer(none.size() * sizeof(manylight::SharedSource), none.data(), "vpl_sample sources");
   }
   c.resources.put("vpl_sample.bounce_flux", &mBounce.ownFlux());
 }
@@ -193,8 +194,9 @@ void VplSamplePass::bindBounceTransmittance(const FrameContext& c, gl::Program& 
 
 void VplSamplePass::setSource(gl::Program& program, int s, int sources, int previousFirst, int previousCount,
                               float offset, bool fromShares) {
+  // With shares the source's VPL is its table entry's, counted from the previous bounce's first.
   program.set("uSourceVpl",
-              previousFirst + (fromShares ? s : manylight::bounceSourceIndex(s, sources, previousCount, offset)));
+              previousFirst + (fromShares ? 0 : manylight::bounceSourceIndex(s, sources, previousCount, offset)));
   program.set("uSourceShare", fromShares ? s : -1);
 }
 

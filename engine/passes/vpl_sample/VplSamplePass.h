@@ -31,20 +31,23 @@ class VplSamplePass final : public Pass {
 
   // The paraboloid RSMs of the last bounce rendered (for tests and the viewer); empty layers when bounces = 1.
   const gl::Texture& bounceFlux() const { return mBounce.flux(); }
+  // The source table of the last bounce sampled with proportional shares (manylight::SharedSource each; for tests).
+  const gl::Buffer& sharedSourceTable() const { return mShares; }
 
  private:
   // Builds the weight pyramids of `layers` layers of the RSM in (position, normal, flux) and writes `count`
   // VPLs from index `first` on.
   // How the VPLs are shared among the layers: chosen by weight (one CDF over all layers); fixed shares
   // (manylight::layerStratum: a VPL stays with its source); or shares in proportion to the weights with the first
-  // VPL of each layer at the front (manylight::layerShares: the next bounce's sources, n_l left in mShares).
+  // VPL of each layer at the front (manylight::layerShares; the next bounce's sources, manylight::sharedSources,
+  // left in mShares).
   enum class LayerSampling { ByWeight, Fixed, Shared };
   void sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux, int layers,
                   int count, int first, int bounce, int stream, const FrameContext& c,
                   LayerSampling sampling = LayerSampling::ByWeight);
   int emitterShareOfFirstBounce(const FrameContext& c, int firstBounce, bool spots, bool emitters);
-  // fromShares: the previous bounce was sampled with LayerSampling::Shared from `sources` layers, so source s is its
-  // VPL s (the first of layer s) and carries that layer's share; otherwise sources are spread evenly over it.
+  // fromShares: the previous bounce was sampled with LayerSampling::Shared from `sources` layers, so source s is
+  // entry s of the source table its sampling wrote (manylight::sharedSources); otherwise sources are spread evenly.
   void renderBounceRsm(int sources, int previousFirst, int previousCount, float offset, bool fromShares,
                        const FrameContext& c);
   // bounce_visibility = ism: the same maps splatted from surface points (imperfect RSMs).
@@ -63,7 +66,7 @@ class VplSamplePass final : public Pass {
   int mPointSlices = 0, mPointsPerSlice = 0;
   const Scene* mPointScene = nullptr;
   gl::Buffer mPyramids;
-  gl::Buffer mShares;  // float n_l per layer of the last bounce sampled with LayerSampling::Shared
+  gl::Buffer mShares;  // the sources of the last bounce sampled with LayerSampling::Shared (SharedSource each)
   RsmTargets mBounce;
   std::unique_ptr<MediaWalker> mWalker;
   const Scene* mWalkScene = nullptr;

@@ -9,9 +9,9 @@
 #include "common/math.glsl"
 #include "common/paraboloid.glsl"
 #include "common/vpls.glsl"
+#include "passes/vpl_sample/source.glsl"
 // vpl_light: the medium between the source and the point (marched; vpl_transmittance runs later).
 #include "common/vpl_light.glsl"
-#include "passes/vpl_sample/source_scale.glsl"
 
 struct BouncePoint {
   vec4 positionArea;  // xyz: world position (m), w: area it stands for (m²)
@@ -20,7 +20,6 @@ struct BouncePoint {
 };
 layout(std430, binding = ML_BINDING_BOUNCE_POINTS) readonly buffer BouncePoints { BouncePoint uPoints[]; };
 
-uniform int uSourceVpl;
 uniform int uFirstPoint;     // the source's slice
 uniform int uResolution;     // texels a side
 uniform float uFar;          // m
@@ -36,7 +35,7 @@ const float ML_HORIZON_SLOPE = 1e-3;
 
 void main() {
   BouncePoint pt = uPoints[uFirstPoint + gl_VertexID];
-  VplGpu vpl = uVpls[uSourceVpl];
+  VplGpu vpl = uVpls[sourceVpl()];
   vec3 n = vpl.normal.xyz, t, b;
   orthonormalFrame(n, t, b);
   vec3 toPoint = pt.positionArea.xyz - vpl.positionBounce.xyz;
@@ -63,5 +62,5 @@ void main() {
   vNormal = dot(pt.normal.xyz, worldDir) > 0.0 ? -pt.normal.xyz : pt.normal.xyz;  // facing the source
   vPosition = pt.positionArea.xyz;
   vFlux = pt.albedo.rgb * vpl.flux.rgb *
-          (sourceScale() * dir.z * ML_INV_PI * solidAngle * vplTransmittance(uSourceVpl, vpl, vPosition));
+          (sourceScale() * dir.z * ML_INV_PI * solidAngle * vplTransmittance(sourceVpl(), vpl, vPosition));
 }

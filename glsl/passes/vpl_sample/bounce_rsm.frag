@@ -8,14 +8,13 @@
 // vpl_light: the medium between the source and the texel (marched; vpl_transmittance runs later).
 #include "common/vpl_light.glsl"
 #include "common/vpls.glsl"
+#include "passes/vpl_sample/source.glsl"
 #include "shared/Bindings.h"
-#include "passes/vpl_sample/source_scale.glsl"
 
 layout(location = 0) in vec3 vPosition;
 layout(location = 1) in vec3 vNormal;
 layout(location = 2) in vec2 vUv;
 
-uniform int uSourceVpl;
 uniform int uResolution;     // texels a side
 uniform float uFar;          // m: distances are stored divided by this
 uniform vec3 uAlbedo;
@@ -33,7 +32,7 @@ void main() {
   // Interpolated positions are affine combinations of the triangle's vertices, so they and their derivatives
   // lie in its plane, whatever the (non-linear) projection.
   vec3 planeNormal = cross(dFdx(vPosition), dFdy(vPosition));
-  VplGpu vpl = uVpls[uSourceVpl];
+  VplGpu vpl = uVpls[sourceVpl()];
   vec3 origin = vpl.positionBounce.xyz, n = vpl.normal.xyz, t, b;
   orthonormalFrame(n, t, b);
   vec2 uv = gl_FragCoord.xy / float(uResolution) * 2.0 - 1.0;
@@ -65,7 +64,7 @@ void main() {
   float omega = paraboloidSolidAngleDensity(uv) * texelArea;
   oPosition = vec4(p, 1.0);
   oNormal = vec4(sn, 1.0);
-  oFlux = vec4(albedo * vpl.flux.rgb * (sourceScale() * local.z * ML_INV_PI * omega * vplTransmittance(uSourceVpl, vpl, p)),
+  oFlux = vec4(albedo * vpl.flux.rgb * (sourceScale() * local.z * ML_INV_PI * omega * vplTransmittance(sourceVpl(), vpl, p)),
                omega);
   gl_FragDepth = clamp(dist / uFar, 0.0, 1.0);
 }

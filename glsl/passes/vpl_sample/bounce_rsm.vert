@@ -8,12 +8,12 @@
 #include "common/frame.glsl"
 #include "common/instances.glsl"
 #include "common/vpls.glsl"
+#include "passes/vpl_sample/source.glsl"
 
 layout(location = 0) in vec3 aPosition;
 layout(location = 1) in vec3 aNormal;
 layout(location = 2) in vec2 aUv;
 
-uniform int uSourceVpl;  // index into the VPL list
 
 layout(location = 0) out vec3 vPosition;
 layout(location = 1) out vec3 vNormal;
@@ -26,7 +26,7 @@ out float gl_ClipDistance[1];
 const float ML_HORIZON_SLOPE = 1e-3;
 
 void main() {
-  VplGpu vpl = uVpls[uSourceVpl];
+  VplGpu vpl = uVpls[sourceVpl()];
   vec3 n = vpl.normal.xyz, t, b;
   orthonormalFrame(n, t, b);
   vec3 world = instancePosition(aPosition);

@@ -6,6 +6,8 @@
 #include "common/vpls.glsl"
 #include "passes/vpl_sample/pyramid.glsl"
 #include "shared/Bindings.h"
+#define ML_SOURCES_WRITABLE
+#include "passes/vpl_sample/source.glsl"
 
 layout(local_size_x = 64) in;
 layout(binding = ML_UNIT_RSM_POSITION) uniform sampler2DArray uPosition;
@@ -17,9 +19,9 @@ uniform int uFirst;     // index of the first of them in the VPL list
 uniform int uBounce;    // 1 = lit by the spot lights
 uniform vec2 uShift;    // Cranley–Patterson rotation (from vpl_sample.seed)
 // 1: each layer gets a fixed share of the VPLs (ManyLightMath.h, layerStratum); 2: shares in proportion to the
-// layers' weights, the first L VPLs one per layer (layerShares, sharedStratum), n_l written to uShares
+// layers' weights, the first L VPLs one per layer (layerShares, sharedStratum), the next bounce's sources written
+// to uSources (sharedSources)
 uniform int uStratifyLayers;
-layout(std430, binding = ML_BINDING_VPL_SHARES) writeonly buffer VplShares { float uShares[]; };
 
 // Largest float below 1: u stays in [0, 1) after rescaling.
 const float ML_ONE_MINUS_EPSILON = 0.99999994;
@@ -76,6 +78,8 @@ shared float sRem[ML_MAX_BOUNCE_SOURCES];
 shared int sCount[ML_MAX_BOUNCE_SOURCES];
 shared int sExtraFirst[ML_MAX_BOUNCE_SOURCES];
 shared int sGiven;
+shared int sParts[ML_MAX_BOUNCE_SOURCES];  // the next bounce's sources drawn from each layer
+shared int sDonor[ML_MAX_BOUNCE_SOURCES];  // an unlit layer's source: the layer it is split from (−1: none)
 
 const uint ML_R2_A1 = 3242174889u, ML_R2_A2 = 2447445414u;           // the plastic number's R2 steps, 2^-32 units
 const uint ML_LAYER_B1 = 2654435769u, ML_LAYER_B2 = 1779033704u;     // per-layer offsets (golden ratio, √2 − 1)
@@ -134,8 +138,42 @@ void computeShares(int extras) {
     }
   }
   barrier();
-  if (gl_WorkGroupID.x == 0u)
-    for (int l = int(t); l < uLayers; l += int(gl_WorkGroupSize.x)) uShares[l] = float(sCount[l]);
+  if (gl_WorkGroupID.x != 0u) return;
+  // The next bounce's sources (workgroup 0 only): each lit layer's first VPL; an unlit layer's source goes to the
+  // layer with the most VPLs per source so far, which it splits (its next VPL, each of its sources standing for
+  // n_m / parts_m). In sharedSources' order.
+  if (t == 0u) {
+    for (int l = 0; l < uLayers; ++l) {
+      sParts[l] = sCount[l] > 0 ? 1 : 0;
+      sDonor[l] = -1;
+    }
+    for (int s = 0; s < uLayers; ++s) {
+      if (sCount[s] > 0) continue;
+      int best = -1;
+      for (int m = 0; m < uLayers; ++m) {
+        if (sParts[m] == 0 || sParts[m] >= sCount[m]) continue;
+        if (best < 0 || sCount[m] * sParts[best] > sCount[best] * sParts[m]) best = m;
+      }
+      if (best < 0) break;
+      sDonor[s] = best;
+      sParts[best] += 1;
+      sRem[s] = float(sParts[best] - 1);  // (free now) which of the donor's VPLs
+    }
+  }
+  barrier();
+  for (int s = int(t); s < uLayers; s += int(gl_WorkGroupSize.x)) {
+    SourceEntry e;
+    e.slot = s;
+    e.scale = 0.0;
+    if (sCount[s] > 0) {
+      e.scale = float(sCount[s]) / float(sParts[s]);
+    } else if (sDonor[s] >= 0) {
+      int m = sDonor[s], j = int(sRem[s]);
+      e.slot = uLayers + sExtraFirst[m] + j - 1;
+      e.scale = float(sCount[m]) / float(sParts[m]);
+    }
+    uSources[s] = e;
+  }
 }
 
 void main() {
