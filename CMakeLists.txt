@@ -34,7 +34,9 @@ if(MANYLIGHTS_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(MANYLIGHTS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1 -g1 (after the build type's flags, so they win): the optimisation level ASan's documentation suggests, and
+  # line tables are all its stack traces need; compiling the sanitizer build is the longest stage of CI.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

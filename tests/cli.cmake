@@ -47,6 +47,9 @@ ml_add_venv_test(cli.BenchSsbcQuick cli 60 ${CMAKE_SOURCE_DIR}/scripts/bench_ssb
 # changed the image.
 ml_add_venv_test(cli.BenchGatherQuick cli 120 ${CMAKE_SOURCE_DIR}/scripts/bench_gather.py --quick
                  --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/gather-quick)
+# The whole frame against the brute-force one and the Mitsuba reference (scripts/bench_frame.py --quick, 128x128).
+ml_add_venv_test(cli.BenchFrameQuick cli 120 ${CMAKE_SOURCE_DIR}/scripts/bench_frame.py --quick
+                 --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/frame-quick)
 ml_add_venv_test(cli.BenchMicroQuick cli 120 ${CMAKE_SOURCE_DIR}/scripts/bench_micro.py --quick
                  --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/micro-quick)
 # Frame cost by kind of motion (scripts/bench_motion.py --quick) and temporal stability of the VPLs under a moving

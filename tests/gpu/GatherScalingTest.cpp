@@ -73,6 +73,13 @@ TEST_F(GatherScalingGpu, CullingChangesNoPixel) {
                                    "vpl_gather.interleave=" + std::to_string(k), "shadow_exact.resolution=64"},
                                   {"indirect", "residual"},
                                   "cornell_spot, " + visibility + ", k = " + std::to_string(k), 0.05);
+  // With hierarchical shading (the program's default) the blocks' mean positions and normals are culled by the
+  // same tile bounds: still the same image.
+  for (int k : {1, 2})
+    expectCullingChangesNothing(spot, {64, 64},
+                                {"vpl_sample.count=256", "vpl_gather.hierarchical=true",
+                                 "vpl_gather.interleave=" + std::to_string(k), "shadow_exact.resolution=64"},
+                                {"indirect", "residual"}, "cornell_spot, hierarchical, k = " + std::to_string(k), 0.05);
   const Scene emitters = loadSceneFile(testScene("emissive_spot.json"));
   expectCullingChangesNothing(emitters, {48, 48}, {"vpl_sample.count=128", "emitters.count=64"},
                               {"indirect", "residual", "emitter_direct"}, "emissive_spot, emitters", 0.02);
@@ -93,7 +100,7 @@ TEST_F(GatherScalingGpu, HierarchicalShadingStaysCloseToTheFullResolutionGather)
   // The reference: every VPL at every pixel. With interleaving, hierarchical shading must add at most 2e-4 to the
   // error the full-resolution interleaved gather already has against it.
   const std::vector<std::string> common = {"vpl_sample.count=256", "vpl_gather.visibility=exact",
-                                           "shadow_exact.resolution=64"};
+                                           "shadow_exact.resolution=64", "vpl_gather.hierarchical=false"};
   const LayeredImage reference = renderWith(scene, size, common, {"indirect", "depth"});
   for (int k : {1, 2, 3}) {
     std::vector<std::string> base = common;
@@ -148,7 +155,8 @@ TEST_F(GatherScalingGpu, HierarchicalShadingStaysCloseToTheFullResolutionGather)
 
 TEST_F(GatherScalingGpu, HierarchicalOffIsLevelZeroEverywhere) {
   const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
-  const LayeredImage img = renderWith(scene, {32, 32}, {"vpl_sample.count=64", "vpl_gather.cull=false"},
+  const LayeredImage img = renderWith(scene, {32, 32}, {"vpl_sample.count=64", "vpl_gather.cull=false",
+                                                            "vpl_gather.hierarchical=false"},
                                       {"gather_level", "depth"});
   const ImageLayer &level = layer(img, "gather_level"), &depth = layer(img, "depth");
   for (int y = 0; y < 32; ++y)

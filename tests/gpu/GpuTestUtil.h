@@ -107,11 +107,15 @@ inline Scene loadSceneText(const std::string& json) {
 }
 
 // The scene's render block, then the output size, then "pass.key=value" overrides (as --set).
+// The pass tests compare the gather per pixel with CPU formulas, so they use the full-resolution gather: hierarchical
+// shading (the program's default) is off here unless a test sets it (GatherScalingTest measures it against this
+// path; the golden captures render the program's defaults).
 inline Settings makeSettings(const Scene& scene, glm::ivec2 size,
                              const std::vector<std::string>& overrides = {}) {
   Settings s(builtinProperties());
   s.merge(scene.render);
   s.set("render.size", nlohmann::json::array({size.x, size.y}));
+  if (!scene.render.has("vpl_gather.hierarchical")) s.set("vpl_gather.hierarchical", false);
   for (const std::string& o : overrides) s.setFromString(o, "test");
   return s;
 }

@@ -72,7 +72,7 @@ void VplGatherPass::registerSettings(PropertyRegistry& r) {
   r.addBool("vpl_gather.cull", true,
             "exact per-tile culling: per 16×16-pixel tile, skip the VPLs that cannot light any pixel of it (from the "
             "tile's position box and normal cone); changes no pixel, only saves work");
-  r.addBool("vpl_gather.hierarchical", false,
+  r.addBool("vpl_gather.hierarchical", true,
             "hierarchical shading [NW10]: shade smooth regions on coarser blocks (up to "
             "vpl_gather.hierarchical_levels) and interpolate; full resolution at discontinuities");
   r.addInt("vpl_gather.hierarchical_levels", 4, 1, kGatherMaxLevels, "levels",
