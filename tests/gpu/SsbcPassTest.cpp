@@ -154,6 +154,51 @@ TEST_F(SsbcGpu, HierarchicalAgreesWithBruteForce) {
   EXPECT_LT(hierSamples, 0.5 * bruteSamples);
 }
 
+// ssbc.cull skips the nodes whose geometry term cannot exceed b (SsbcMath.h): the compensation must not change at
+// all, at one receiver per pixel and at ssbc.scale 2 (the upsample's own integrations), in the box (flat walls,
+// creases) and inside the integrating sphere (curved: nodes with a normal spread; b below G everywhere, so little
+// is culled there); and it must skip work in the box.
+TEST_F(SsbcGpu, CullingChangesNoPixel) {
+  struct Case {
+    const char* scene;
+    glm::ivec2 size;
+    std::vector<std::string> settings;
+    double maxSampleRatio;  // samples with culling / without
+  };
+  const std::vector<Case> cases = {
+      {"cornell_spot.json", {64, 64}, {"vpl_sample.count=128", "ssbc.iterations=2"}, 0.6},
+      {"cornell_spot.json", {64, 64}, {"vpl_sample.count=128", "ssbc.iterations=2", "ssbc.scale=2"}, 0.6},
+      {"integrating_sphere.json", {40, 40},
+       {"vpl_sample.count=128", "vpl_gather.visibility=none", "vpl_gather.bound=0.05", "ssbc.max_radius=64",
+        "ssbc.iterations=2"}, 1.0},
+  };
+  for (const Case& k : cases) {
+    const Scene scene = loadSceneFile(shippedScene(k.scene));
+    auto render = [&](bool cull) {
+      std::vector<std::string> settings = k.settings;
+      settings.push_back(std::string("ssbc.cull=") + (cull ? "true" : "false"));
+      Renderer renderer(scene, makeSettings(scene, k.size, settings));
+      return renderLayers(renderer, scene.camera, {"compensation", "compensation_1", "compensation_2", "ssbc_samples"});
+    };
+    const LayeredImage on = render(true), off = render(false);
+    const std::string what = std::string(k.scene) + (k.settings.size() > 2 ? ", " + k.settings.back() : "");
+    for (const char* name : {"compensation_1", "compensation_2", "compensation"}) {
+      const ImageLayer &a = layer(on, name), &b = layer(off, name);
+      double worst = 0.0, peak = 0.0;
+      for (size_t i = 0; i < a.data.size(); ++i) {
+        ASSERT_TRUE(std::isfinite(a.data[i])) << what << " " << name;
+        worst = std::max(worst, std::abs(double(a.data[i]) - b.data[i]));
+        peak = std::max(peak, std::abs(double(b.data[i])));
+      }
+      EXPECT_GT(peak, 0.0) << what << " " << name << ": nothing compensated (the test would prove nothing)";
+      EXPECT_LE(worst, 1e-6 * peak) << what << ": ssbc.cull changed " << name;
+    }
+    const double ratio = sumOf(layer(on, "ssbc_samples")) / sumOf(layer(off, "ssbc_samples"));
+    std::printf("%s: patches evaluated with ssbc.cull / without: %.3f\n", what.c_str(), ratio);
+    EXPECT_LE(ratio, k.maxSampleRatio) << what;
+  }
+}
+
 TEST_F(SsbcGpu, LowResolutionReceiversAgreeWithEveryPixel) {
   // ssbc.scale 2 and 3 against scale 1 (same integrator, same frame otherwise): the compensation is smooth on each
   // surface away from creases and steep along them, where the pixels integrate at themselves: the energy and

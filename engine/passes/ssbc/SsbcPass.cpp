@@ -66,6 +66,9 @@ void SsbcPass::registerSettings(PropertyRegistry& r) {
            "cap on the bounding radius on screen; beyond it nothing is integrated (heat map channel G = 1)");
   r.addFloat("ssbc.refine_ratio", 0.25, 0.0, 10.0, "",
              "hierarchical: a smooth node is one patch when its radius < this × its distance from the receiver");
+  r.addBool("ssbc.cull", true,
+            "hierarchical: skip a pyramid node when no point of it can have a geometry term above b from the "
+            "receiver (a bound from its sphere, mean normal and normal spread); changes no pixel, only saves work");
   r.addFloat("ssbc.smooth_depth_tolerance", 0.03, 0.0, 10.0, "",
              "hierarchical: a node is not one smooth surface when its view depths span more than this fraction");
   r.addFloat("ssbc.smooth_normal_tolerance_deg", 15.0, 0.0, 180.0, "deg",
@@ -211,6 +214,7 @@ void SsbcPass::setIntegrateUniforms(const FrameContext& c, gl::Program& p, float
   p.set("uMaxRadius", c.settings.getInt("ssbc.max_radius"));
   p.set("uLevels", mLevels);
   p.set("uRefineRatio", c.settings.getFloat("ssbc.refine_ratio"));
+  p.set("uCull", c.settings.getBool("ssbc.cull") ? 1 : 0);
   p.set("uSize", mSize);
   if (scale > 0) p.set("uScale", scale);
 }

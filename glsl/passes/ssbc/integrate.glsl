@@ -22,6 +22,7 @@ uniform float uNearPlane;     // m
 uniform int uMaxRadius;       // pixels
 uniform int uLevels;          // levels of the pyramids
 uniform float uRefineRatio;   // a node is accepted when radius < this × (distance − radius)
+uniform int uCull;            // ssbc.cull: skip a node whose geometry term cannot exceed b (residualNodeBound)
 uniform ivec2 uSize;
 
 int startLevel(int radius) {
@@ -75,10 +76,14 @@ vec3 ssbcIntegrate(ivec2 pixel, out float samples, out float capped) {
             vec4 nr = texelFetch(uPatchNormal, node, l);
             float r = nr.w;
             float dist = length(c - gX);
-            if (dist - r < gBoundingRadius) {  // else wholly outside the bounding sphere
+            // Else wholly outside the bounding sphere; with ssbc.cull also a node none of whose points can have
+            // G > b from x (read before the shape: its spread bounds the normals).
+            vec4 shape = l > 0 ? texelFetch(uShape, node, l) : vec4(0.0);
+            if (dist - r < gBoundingRadius &&
+                (l == 0 || uCull == 0 ||
+                 !(residualNodeBound(gX, gN, c, r, normalize(nr.xyz), shape.w) <= uBound))) {
               bool take = l == 0 ? dist * dist < gBoundingRadius * gBoundingRadius : false;
               if (l > 0) {
-                vec4 shape = texelFetch(uShape, node, l);
                 bool isSmooth = shape.z != 0.0;
                 vec3 mean = normalize(nr.xyz);
                 // The receiver's own flat surface (ML_SSBC_COPLANAR): most of every window, and it sends nothing.

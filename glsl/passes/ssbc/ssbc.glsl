@@ -24,3 +24,33 @@ float residualGeometry(vec3 x, vec3 nx, vec3 y, vec3 ny, float bound) {
   float g = max(dot(nx, w), 0.0) * max(-dot(ny, w), 0.0) / d2;
   return max(g - bound, 0.0);
 }
+
+// An upper bound of the geometry term cos θ_x cos θ_y / d² between a receiver (x, unit nx) and every point of a
+// pyramid node: points within the sphere (c, r), their normals within `spread` (rad) of the unit `mean`. With
+// β = asin(r / |c − x|) the largest angle between the direction w to c and the direction to a point of the sphere:
+// θ_x >= angle(nx, w) − β, θ_y >= angle(mean, −w) − spread − β, d >= |c − x| − r; the cosines of those differences
+// by the angle-difference identities (no inverse trigonometry), each raised by ML_SSBC_CULL_MARGIN against
+// rounding. When the bound is <= b, max(G − b, 0) is zero for every patch the node's subtree would evaluate (their
+// centroids lie in the sphere and their mean normals in the cone), so the node is skipped whole (ssbc.cull; exact).
+// Huge when x lies in the sphere or the mean normal is undefined (a NaN is never read as a bound). CPU twin:
+// engine/passes/ssbc/SsbcMath.h.
+const float ML_SSBC_CULL_MARGIN = 1e-3;
+float residualNodeBound(vec3 x, vec3 nx, vec3 c, float r, vec3 mean, float spread) {
+  vec3 d = c - x;
+  float dist = length(d);
+  if (!(dist > r * 1.001 + 1e-6) || !(dot(mean, mean) > 0.5) || !(spread >= 0.0)) return 1e30;  // no bound
+  vec3 w = d / dist;
+  float sb = r / dist, cb = sqrt(max(1.0 - sb * sb, 0.0));
+  // cos θ_x <= cos(max(α − β, 0)), cos α = nx · w: 1 when α <= β.
+  float ca = dot(nx, w), sa = sqrt(max(1.0 - ca * ca, 0.0));
+  float cx = ca >= cb ? 1.0 : ca * cb + sa * sb;
+  // cos θ_y <= cos(max(α' − γ, 0)), cos α' = −mean · w, γ = β + spread: 1 when α' <= γ (always when γ >= π).
+  float cs = cos(spread), ss = sin(spread);
+  float cg = cb * cs - sb * ss, sg = sb * cs + cb * ss;
+  float cay = -dot(mean, w), say = sqrt(max(1.0 - cay * cay, 0.0));
+  float cy = (sg < 0.0 || spread >= 3.1415926 || cay >= cg) ? 1.0 : cay * cg + say * sg;
+  cx = min(max(cx, 0.0) + ML_SSBC_CULL_MARGIN, 1.0);
+  cy = min(max(cy, 0.0) + ML_SSBC_CULL_MARGIN, 1.0);
+  float near = dist - r;
+  return 1.001 * cx * cy / (near * near);
+}
