@@ -51,7 +51,7 @@ PassDescriptor SsbcPass::describe() {
       screen("ssbc.samples", "patches per pixel of the first iteration",
              {"ssbc_samples", {"R", "G", "B", "A"},
               "R: patches integrated per pixel in the first iteration (the heat map), G: 1 where the window hit "
-              "ssbc.max_radius"},
+              "ssbc.max_radius, B: 1 where ssbc.scale > 1 and the pixel integrated at itself, A: nodes visited"},
              {"ssbc_samples", ML_VIEW_HEAT_MAP, 'N', "heat map of the patches per pixel, red where capped"}),
   };
   return d;
@@ -70,7 +70,8 @@ void SsbcPass::registerSettings(PropertyRegistry& r) {
             "hierarchical: skip a pyramid node when no point of it can have a geometry term above b from the "
             "receiver (a bound from its sphere, mean normal and normal spread); changes no pixel, only saves work");
   r.addFloat("ssbc.smooth_depth_tolerance", 0.03, 0.0, 10.0, "",
-             "hierarchical: a node is not one smooth surface when its view depths span more than this fraction");
+             "hierarchical: a node is not one smooth surface when its points leave its mean plane by more than this "
+             "fraction of its nearest view depth (a depth step; a slanted plane is smooth)");
   r.addFloat("ssbc.smooth_normal_tolerance_deg", 15.0, 0.0, 180.0, "deg",
              "hierarchical: ... or when a child's normal is farther than this from the node's mean normal");
   r.addInt("ssbc.scale", 1, 1, 4, "pixels",

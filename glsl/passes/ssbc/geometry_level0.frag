@@ -14,7 +14,8 @@ uniform ivec2 uSize;       // the G-buffer's size (the pyramid's level 0 may be 
 
 layout(location = 0) out vec4 oArea;    // xyz: dA·position, w: dA (m²)
 layout(location = 1) out vec4 oNormal;  // xyz: dA·normal, w: bounding radius of the patch (m)
-layout(location = 2) out vec4 oShape;   // x/y: min/max view depth (m), z: 1 if one smooth covered surface,
+layout(location = 2) out vec4 oShape;   // x: nearest view depth (m), y: thickness: largest distance of a point
+                                        // from the mean plane (m), z: 1 if one smooth covered surface,
                                         // w: largest angle between a point's normal and the mean (rad)
 
 void main() {
@@ -35,5 +36,5 @@ void main() {
   float depth = texelFetch(uViewDepth, pixel, 0).r;
   oArea = vec4(position.xyz * area, area);
   oNormal = vec4(n * area, 0.0);
-  oShape = vec4(depth, depth, 1.0, 0.0);
+  oShape = vec4(depth, 0.0, 1.0, 0.0);
 }

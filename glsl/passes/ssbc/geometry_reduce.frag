@@ -1,8 +1,10 @@
 #version 450 core
 // One coarser level of the G-buffer pyramid: sums of the 2×2 children, the bounding radius around the
 // meanPosition, and the discontinuity test: a node is one smooth surface when its four children are smooth and
-// covered, their normals agree with the mean within a tolerance and their view depths lie within a relative
-// tolerance.
+// covered, their normals agree with the mean within a tolerance and its points lie near its mean plane (within a
+// fraction of its nearest view depth: a depth step is a discontinuity, a slanted plane is not). The thickness is
+// bounded from the children's: a child's points lie within its own slab (thickness t_i about its mean plane) and
+// sphere (r_i), so their distance from the parent's plane is at most |m · (p_i − p)| + t_i + r_i |m − n_i|.
 #include "shared/Ssbc.h"
 
 layout(binding = ML_UNIT_SSBC_AREA) uniform sampler2D uArea;
@@ -14,7 +16,7 @@ uniform float uDepthTolerance;  // relative
 
 layout(location = 0) out vec4 oArea;
 layout(location = 1) out vec4 oNormal;
-layout(location = 2) out vec4 oShape;  // x/y: min/max view depth, z: smooth flag, w: normal spread (rad)
+layout(location = 2) out vec4 oShape;  // x: nearest view depth, y: thickness, z: smooth flag, w: normal spread (rad)
 
 void main() {
   ivec2 base = ivec2(gl_FragCoord.xy) * 2;
@@ -30,25 +32,26 @@ void main() {
     s[i] = texelFetch(uShape, c, l);
     area += a[i];
     normal.xyz += n[i].xyz;
-    if (a[i].w > 0.0) {
-      shape.x = min(shape.x, s[i].x);
-      shape.y = max(shape.y, s[i].y);
-    }
+    if (a[i].w > 0.0) shape.x = min(shape.x, s[i].x);
     if (s[i].z == 0.0 || a[i].w == 0.0) shape.z = 0.0;
   }
   if (area.w > 0.0) {
     vec3 meanPosition = area.xyz / area.w;
     vec3 mean = normalize(normal.xyz + vec3(1e-30));
-    float radius = 0.0;
+    float radius = 0.0, thickness = 0.0;
     for (int i = 0; i < 4; ++i) {
       if (a[i].w == 0.0) continue;
-      radius = max(radius, length(a[i].xyz / a[i].w - meanPosition) + n[i].w);
-      float c = dot(normalize(n[i].xyz + vec3(1e-30)), mean);
+      vec3 p = a[i].xyz / a[i].w;
+      vec3 childMean = normalize(n[i].xyz + vec3(1e-30));
+      radius = max(radius, length(p - meanPosition) + n[i].w);
+      float c = dot(childMean, mean);
       if (c < uCosNormalTolerance) shape.z = 0.0;
       // Largest angle between a point's normal and the mean: the child's mean's angle plus its own spread.
       spread = max(spread, acos(clamp(c, -1.0, 1.0)) + s[i].w);
+      thickness = max(thickness, abs(dot(mean, p - meanPosition)) + s[i].y + n[i].w * length(mean - childMean));
     }
-    if (shape.y - shape.x > uDepthTolerance * shape.x) shape.z = 0.0;
+    if (thickness > uDepthTolerance * shape.x) shape.z = 0.0;
+    shape.y = thickness;
     normal.w = radius;
     shape.w = spread;
   } else {

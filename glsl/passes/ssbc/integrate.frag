@@ -28,5 +28,5 @@ void main() {
   vec3 sum = ssbcIntegrate(pixel, samples, capped);
   vec3 albedo = uScale == 1 ? texelFetch(uAlbedo, pixel, 0).rgb : vec3(1.0);
   oRadiance = vec4(albedo * ML_INV_PI * sum, 1.0);
-  oStats = vec4(samples, capped, 0.0, 0.0);
+  oStats = vec4(samples, capped, 0.0, gSsbcVisits);
 }

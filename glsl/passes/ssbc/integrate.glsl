@@ -32,8 +32,13 @@ int startLevel(int radius) {
   return level;
 }
 
+// Nodes the hierarchical traversal of the last ssbcIntegrate call visited (culled and refined ones included; brute:
+// the window's pixels): the cost, where `samples` is the patches evaluated. Written to ssbc_samples A.
+float gSsbcVisits = 0.0;
+
 // The integral at a geometry pixel, before ρ_x/π; samples: patches evaluated; capped: 1 if the window was capped.
 vec3 ssbcIntegrate(ivec2 pixel, out float samples, out float capped) {
+  gSsbcVisits = 0.0;
   vec4 position = texelFetch(uPosition, pixel, 0);
   vec3 gX = position.xyz;
   vec3 gN = texelFetch(uNormal, pixel, 0).xyz;
@@ -52,6 +57,7 @@ vec3 ssbcIntegrate(ivec2 pixel, out float samples, out float capped) {
       for (int x = lo.x; x <= hi.x; ++x) {
         ivec2 q = ivec2(x, y);
         vec4 a = texelFetch(uArea, q, 0);
+        gSsbcVisits += 1.0;
         if (a.w == 0.0 || q == pixel) continue;
         vec3 p = a.xyz / a.w;
         if (dot(p - gX, p - gX) >= gBoundingRadius * gBoundingRadius) continue;
@@ -71,6 +77,7 @@ vec3 ssbcIntegrate(ivec2 pixel, out float samples, out float capped) {
         while (true) {
           bool refine = false;
           vec4 a = texelFetch(uArea, node, l);
+          gSsbcVisits += 1.0;
           if (a.w > 0.0 && !(l == 0 && node == pixel)) {
             vec3 c = a.xyz / a.w;
             vec4 nr = texelFetch(uPatchNormal, node, l);

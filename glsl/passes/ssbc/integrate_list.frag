@@ -25,5 +25,5 @@ void main() {
   float samples, capped;
   vec3 sum = ssbcIntegrate(pixel, samples, capped);
   oRadiance = vec4(texelFetch(uAlbedo, pixel, 0).rgb * ML_INV_PI * sum, 1.0);
-  oStats = vec4(samples, capped, 1.0, 0.0);  // B: integrated at the pixel itself
+  oStats = vec4(samples, capped, 1.0, gSsbcVisits);  // B: integrated at the pixel itself
 }
