@@ -7,8 +7,9 @@
 On scenes/cornell_spot.json (exact visibility, 4 bounces, bound b = vpl_gather.bound = 4, interleave 1,
 ssbc.max_radius 64, ssbc.refine_ratio 0.25) one `manylights capture` per VPL count (1024 and 4096) renders, from
 the same VPLs, ssbc.iterations = 0 and, for each integrator (hierarchical; hierarchical at ssbc.scale 2, one
-receiver per 2×2 pixels; brute), ssbc.iterations = 1, 2, 3. --set applies a setting to every frame (e.g.
-vpl_gather.hierarchical=true: SSBC's share of a frame whose gather is hierarchical).
+receiver per 2×2 pixels; hierarchical with ssbc.cull false, what the node bound saves; brute), ssbc.iterations =
+1, 2, 3. The gather is the program's default (hierarchical since 2026-12-24). --set applies a setting to every
+frame (e.g. vpl_gather.hierarchical=false: SSBC's share of a frame with the full-resolution gather).
 Reported for every frame:
 
   * the median GPU time of the `ssbc` pass (all its iterations together), of `vpl_gather` and of the frame (sum of
@@ -81,6 +82,7 @@ CORNELL = ROOT / "scenes" / "cornell_spot.json"
 # The integrators compared (frame name -> settings): brute force is the reference of the others.
 INTEGRATORS = {"hierarchical": {"ssbc.integrator": "hierarchical"},
                "hierarchical_s2": {"ssbc.integrator": "hierarchical", "ssbc.scale": 2},
+               "hierarchical_nocull": {"ssbc.integrator": "hierarchical", "ssbc.cull": False},
                "brute": {"ssbc.integrator": "brute"}}
 FAST = [name for name in INTEGRATORS if name != "brute"]
 COURSE = {1: 26.0, 2: 61.0}   # the course's frame time increase (%) for 1 and 2 iterations
@@ -133,7 +135,8 @@ def capture_script(cfg, size, count):
         for n in cfg["iterations"]:
             frames.append({"name": frame_name(integrator, n), "layers": ssbc_layers,
                            "settings": dict(variant, **{"ssbc.iterations": n,
-                                                        "ssbc.scale": variant.get("ssbc.scale", 1)})})
+                                                        "ssbc.scale": variant.get("ssbc.scale", 1),
+                                                        "ssbc.cull": variant.get("ssbc.cull", True)})})
     settings = {"render.size": list(size), "output.exr_pixel_type": "float", "vpl_gather.enabled": True,
                 "vpl_sample.count": count, "vpl_sample.bounces": cfg["bounces"],
                 "vpl_gather.bound": cfg["bound"], "vpl_gather.visibility": "exact",
@@ -215,7 +218,8 @@ def plot(cfg, cost, path: Path) -> bool:
         return False
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     for count in cfg["counts"]:
-        for integrator, style in (("hierarchical", "o-"), ("hierarchical_s2", "^-"), ("brute", "s--")):
+        for integrator, style in (("hierarchical", "o-"), ("hierarchical_s2", "^-"), ("hierarchical_nocull", "v:"),
+                                  ("brute", "s--")):
             rows = [c for c in cost if c["count"] == count and c["iterations"] == 0] + \
                    [c for c in cost if c["count"] == count and c["integrator"] == integrator]
             its = [c["iterations"] for c in rows]
@@ -395,7 +399,7 @@ def main(argv=None):
     ap.add_argument("--size", metavar="WxH", help="image size (default 256x256, --quick 32x32)")
     ap.add_argument("--frames", type=int, metavar="N", help="timed frames per configuration (default 1)")
     ap.add_argument("--set", action="append", metavar="KEY=VALUE",
-                    help="a setting for every frame, e.g. vpl_gather.hierarchical=true (repeatable)")
+                    help="a setting for every frame, e.g. vpl_gather.hierarchical=false (repeatable)")
     ap.add_argument("--quick", action="store_true", help="tiny images, few VPLs, one timed frame (smoke test)")
     ap.add_argument("--keep-exr", action="store_true", help="keep the EXRs in DIR/captures/<capture>/")
     args = ap.parse_args(argv)
