@@ -1,7 +1,7 @@
 #version 450 core
 // Which texels of level l the gather shades: a smooth texel (a pixel, at level 0) is needed when a pixel shaded at
-// level l (its block at l is smooth, its block at l+1 is not final: not smooth or split by hier_split.frag; or l is
-// the top) lies within uRadius texels: 1 for
+// level l (its block at l is smooth, and its block is final at no coarser level: not smooth or split by
+// hier_split.frag at each; or l is the top) lies within uRadius texels: 1 for
 // the bilinear upsampling at l >= 1, 0 at level 0, plus k/2 for interleaved sampling's blur. A needed texel is
 // appended to the level's work list (the gather then runs over the list, every fragment busy, instead of over the
 // level with most fragments idle) and its place in the compact target is written here for hier_scatter.frag.
@@ -25,7 +25,10 @@ layout(location = 0) out vec4 oNeed;  // rg: the texel's place in the compact ta
 bool shadedHere(ivec2 u) {
   if (any(lessThan(u, ivec2(0))) || pixelsInBlock(u, uLevel) == 0) return false;
   if (texelFetch(uSmooth, u, uLevel).r < 0.5) return false;
-  return uLevel == uTop || texelFetch(uFinal, u >> 1, uLevel + 1).r < 0.5;
+  // Not final at l+1, nor at any coarser level (a pixel takes its light from the coarsest final level).
+  for (int m = uLevel + 1; m <= uTop; ++m)
+    if (texelFetch(uFinal, u >> (m - uLevel), m).r > 0.5) return false;
+  return true;
 }
 
 void main() {
