@@ -4,7 +4,7 @@
 //    (level L: one texel per 2^L × 2^L block; mean position, mean normal and a normal cone; discontinuities found
 //    per pixel) marks a block smooth when it is all geometry, holds no discontinuity and its normals are within a
 //    tolerance. Coarse to fine, each level shades (over a compact work list: hier_need.frag appends, the gather
-//    runs over the list, hier_scatter.frag puts results back) the smooth texels whose parent is not final, with a
+//    runs over the list, hier_scatter.frag puts results back) the smooth texels with no final ancestor, with a
 //    one-texel ring for interpolation; a shaded texel whose light is not close to linear is split
 //    (hier_split.frag, vpl_gather.hierarchical_refine). Then the levels are filled top-down (hier_fill.frag) and
 //    each pixel takes its light from the filled level 1 on its own surface (hier_upsample.frag), or its own
