@@ -66,7 +66,7 @@ import metrics  # noqa: E402
 from mltools import DEFAULT_EXE, ROOT  # noqa: E402
 from mltools.errors import BadInput, Failure, run_guarded  # noqa: E402
 from mltools.folders import replace_folder  # noqa: E402
-from mltools.inputs import load_json, parse_settings  # noqa: E402
+from mltools.inputs import int_option, load_json, parse_settings  # noqa: E402
 from mltools.runner import capture_layer as layer, check_exe, run_capture, script_command  # noqa: E402
 from mltools.sizes import parse_size  # noqa: E402
 from mltools.tables import fmt, section, write_csv  # noqa: E402
@@ -205,18 +205,9 @@ def run(args, argv):
     cfg = dict(QUICK if args.quick else FULL)
     if args.size:
         cfg["size"] = parse_size(args.size)
-    if args.count is not None:
-        if not 1 <= args.count <= 16384:
-            raise BadInput(f"command line: --count: {args.count}: must be in [1, 16384]")
-        cfg["count"] = args.count
-    if args.bounces is not None:
-        if not 1 <= args.bounces <= 8:
-            raise BadInput(f"command line: --bounces: {args.bounces}: must be in [1, 8]")
-        cfg["bounces"] = args.bounces
-    if args.repeats is not None:
-        if not 1 <= args.repeats <= 20:
-            raise BadInput(f"command line: --repeats: {args.repeats}: must be in [1, 20]")
-        cfg["repeats"] = args.repeats
+    int_option(cfg, "count", args.count, "--count", 1, 16384)
+    int_option(cfg, "bounces", args.bounces, "--bounces", 1, 8)
+    int_option(cfg, "repeats", args.repeats, "--repeats", 1, 20)
     if args.seeds:
         try:
             cfg["seeds"] = [int(s) for s in args.seeds.split(",")]

@@ -55,7 +55,7 @@ import metrics  # noqa: E402
 from mltools import DEFAULT_EXE, ROOT  # noqa: E402
 from mltools.errors import BadInput, Failure, run_guarded  # noqa: E402
 from mltools.folders import replace_folder  # noqa: E402
-from mltools.inputs import parse_settings  # noqa: E402
+from mltools.inputs import int_option, parse_settings  # noqa: E402
 from mltools.runner import capture_layer as layer, check_exe, run_capture, script_command  # noqa: E402
 from mltools.sizes import parse_size  # noqa: E402
 from mltools.tables import fmt, section, write_csv  # noqa: E402
@@ -180,10 +180,7 @@ def run(args, argv):
             raise BadInput(f"command line: --counts: {args.counts!r}: expected comma-separated integers") from None
         if not all(1 <= n <= 16384 for n in cfg["counts"]):
             raise BadInput(f"command line: --counts: {args.counts}: each must be in [1, 16384]")
-    if args.repeats is not None:
-        if not 1 <= args.repeats <= 20:
-            raise BadInput(f"command line: --repeats: {args.repeats}: must be in [1, 20]")
-        cfg["repeats"] = args.repeats
+    int_option(cfg, "repeats", args.repeats, "--repeats", 1, 20)
     scene = Path(args.scene) if args.scene else CORNELL
     if not scene.is_file():
         raise BadInput(f"{scene}: scene not found (--scene)")

@@ -71,6 +71,7 @@ import metrics  # noqa: E402  (scripts/metrics.py)
 from mltools import DEFAULT_EXE, ROOT  # noqa: E402
 from mltools.errors import BadInput, Failure, run_guarded  # noqa: E402
 from mltools.folders import replace_folder  # noqa: E402
+from mltools.inputs import int_option  # noqa: E402
 from mltools.media import errors as reference_errors, medium_mask  # noqa: E402
 from mltools.passes import ordered_pass_names, pass_order_or_fallback  # noqa: E402
 from mltools.runner import capture_layer as layer, check_exe, run_capture, run_exe, script_command  # noqa: E402
@@ -552,10 +553,7 @@ def tables_multiple(cfg, vpl_rows, comp_rows, order):
 
 def run(args, argv):
     cfg = dict(QUICK if args.quick else FULL)
-    if args.frames is not None:
-        if not 1 <= args.frames <= 100:
-            raise BadInput(f"command line: --frames: {args.frames}: must be in [1, 100]")
-        cfg["frames"] = args.frames
+    int_option(cfg, "frames", args.frames, "--frames", 1, 100)
     exe = check_exe(args.exe)
     if not SCENE.is_file():
         raise BadInput(f"{SCENE}: scene not found")

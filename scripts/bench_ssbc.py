@@ -72,7 +72,7 @@ import numpy as np  # noqa: E402
 from mltools import DEFAULT_EXE, ROOT  # noqa: E402
 from mltools.errors import BadInput, Failure, run_guarded  # noqa: E402
 from mltools.folders import replace_folder  # noqa: E402
-from mltools.inputs import parse_settings  # noqa: E402
+from mltools.inputs import int_option, parse_settings  # noqa: E402
 from mltools.passes import ordered_pass_names, pass_order_or_fallback  # noqa: E402
 from mltools.runner import capture_layer as layer, check_exe, run_capture  # noqa: E402
 from mltools.sizes import parse_size  # noqa: E402
@@ -313,10 +313,7 @@ def run(args, argv):
     cfg = dict(QUICK if args.quick else FULL)
     if args.size:
         cfg["size"] = parse_size(args.size)
-    if args.frames is not None:
-        if not 1 <= args.frames <= 100:
-            raise BadInput(f"command line: --frames: {args.frames}: must be in [1, 100]")
-        cfg["frames"] = args.frames
+    int_option(cfg, "frames", args.frames, "--frames", 1, 100)
     cfg["extra"] = parse_settings(args.set)
     exe = check_exe(args.exe)
     if not CORNELL.is_file():

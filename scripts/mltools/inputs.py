@@ -30,3 +30,13 @@ def parse_settings(pairs, option: str = "--set") -> dict:
         except ValueError:
             out[k] = v
     return out
+
+
+def int_option(cfg: dict, key: str, value, option: str, lo: int, hi: int) -> None:
+    """A command-line integer option that overrides cfg[key] when given (value not None); BadInput naming the option
+    when it lies outside [lo, hi]."""
+    if value is None:
+        return
+    if not lo <= value <= hi:
+        raise BadInput(f"command line: {option}: {value}: must be in [{lo}, {hi}]")
+    cfg[key] = value
