@@ -14,12 +14,16 @@
 #define ML_BINDING_BOUNCE_POINTS 3  // vpl_sample's surface points (bounce_visibility = ism)
 #define ML_BINDING_ISM_POINTS 6     // ism's point set
 #define ML_BINDING_ISM_DEPTH_BITS 7 // ism's compute splat: one uint (float bits, atomicMin) per atlas texel
-                                    // (micro's too: both passes never run in one frame)
+                                    // (micro's too: both passes never run in one frame; and vpl_sample's
+                                    // micro-rendered bounce RSMs: nearest distance per texel of each layer)
 #define ML_BINDING_MICRO_NODES 8    // micro's point hierarchy (shared/Micro.h)
 #define ML_BINDING_MICRO_FRONTIER 9 // micro's subtree roots (uint node indices)
 #define ML_BINDING_MICRO_TRIANGLES 10 // micro's leaf sub-triangles (three vec4 corners each)
 #define ML_BINDING_INSTANCES 11     // GpuScene's per-mesh transforms (common/instances.glsl), bound by its draws
 #define ML_BINDING_VPL_SHARES 12    // vpl_sample's VPLs per layer of the last shared bounce (float n_l, layerShares)
+#define ML_BINDING_BOUNCE_MICRO_NODES 13 // vpl_sample's micro-rendered bounce RSMs: the node each texel sees
+#define ML_BINDING_MICRO_ALBEDO 14  // the point hierarchy's node albedo (two packHalf2x16: rg, b)
+#define ML_BINDING_BOUNCE_SOURCE_LIST 15 // vpl_sample's micro-rendered bounce RSMs: each layer's source VPL
 
 // ---- Texture units ----
 #define ML_UNIT_GBUFFER_POSITION 0

@@ -54,6 +54,7 @@ ENABLED_BY = {
     "ssbc.": ["ssbc.iterations=1"],
     "vpl_gather.hierarchical_": ["vpl_gather.hierarchical=true"],
     "vpl_sample.bounce_points": ["vpl_sample.bounce_visibility=ism"],
+    "vpl_sample.bounce_cut": ["vpl_sample.bounce_visibility=micro"],
     "vpl_overlay.point_size": ["vpl_overlay.show=true"],
 }
 MEMORY_SIZED = {"render.size", "light_shadow.resolution", "rsm.resolution", "avsm.resolution",

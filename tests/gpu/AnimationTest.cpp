@@ -121,7 +121,12 @@ INSTANTIATE_TEST_SUITE_P(Visibility, AnimationGpu,
                                            Placed{"ism", {"vpl_gather.visibility=ism"}, true, 1e-5},
                                            Placed{"ism_incremental", {"vpl_gather.visibility=ism", "render.incremental=true"}, true, 1e-5},
                                            Placed{"ism_bounces", {"vpl_gather.visibility=ism", "vpl_sample.bounce_visibility=ism"}, true, 1e-5},
-                                           Placed{"micro", {"vpl_gather.visibility=micro"}}),
+                                           Placed{"micro", {"vpl_gather.visibility=micro"}},
+                                           // The hierarchy built at the first frame and refitted cuts a little
+                                           // differently from one built at the placed positions, so the bounce RSMs'
+                                           // texels (and VPLs) differ slightly: 1.6e-5 to 3.5e-5 measured, and
+                                           // 1.7e-4 to 5.5e-4 when the refit is left out.
+                                           Placed{"micro_bounces", {"vpl_sample.bounce_visibility=micro"}, false, 6e-5}),
                          [](const auto& p) { return std::string(p.param.name); });
 
 // The imperfect shadow maps' points follow a moving object: the same (triangle, barycentrics) set as on the first

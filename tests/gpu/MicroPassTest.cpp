@@ -1,10 +1,14 @@
 // micro vs CPU (engine/README.md, Tests): the raw atlas of the cut traversal against the CPU traversal of the same
 // hierarchy (engine/passes/micro/MicroMath.h), VPL by VPL; the agreement with exact visibility is measured with the
 // ISM's in IsmPassTest.cpp (one lookup code for both).
+#include <glm/gtc/packing.hpp>
+
 #include "GpuTestUtil.h"
+#include "passes/common/ManyLightMath.h"
 #include "passes/ism/IsmMath.h"
 #include "passes/micro/MicroMath.h"
 #include "passes/micro/PointHierarchy.h"
+#include "passes/vpl_sample/VplSamplePass.h"
 #include "shared/Ism.h"
 #include "shared/Vpl.h"
 
@@ -59,6 +63,83 @@ TEST_F(MicroPassGpu, RawAtlasMatchesTheCpuTraversal) {
     // A cut decision on a float border may go either way and change a texel or two.
     EXPECT_GE(double(same) / double(total), 0.998) << name;
   }
+}
+
+TEST_F(MicroPassGpu, BounceRsmMatchesTheCpuTraversal) {
+  // vpl_sample.bounce_visibility = micro: each texel of a further-bounce RSM sees the node the CPU traversal finds
+  // nearest (ties: the smallest index) and carries ρ Φ_j cos θ / π ω_p, ρ the node's mean albedo.
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  const int count = 64, sources = 8, res = 32, roots = 96;
+  Renderer renderer(scene, makeSettings(scene, {16, 16},
+                                        {"vpl_sample.count=" + std::to_string(count), "vpl_sample.bounces=2",
+                                         "vpl_sample.bounce_visibility=micro", "vpl_gather.visibility=none",
+                                         "vpl_sample.bounce_sources=" + std::to_string(sources),
+                                         "vpl_sample.bounce_resolution=" + std::to_string(res),
+                                         "micro.roots=" + std::to_string(roots)}));
+  renderer.render(scene.camera, 0, 0.0);
+  const Settings& s = renderer.settings();
+  const auto* pass = dynamic_cast<const VplSamplePass*>(renderer.findPass("vpl_sample"));
+  ASSERT_NE(pass, nullptr);
+  const std::vector<int> counts = manylight::vplCountsPerBounce(count, 2);
+  std::vector<gpu::VplGpu> vpls(static_cast<size_t>(count));
+  renderer.resources().getBuffer("vpl_sample.vpls").read(0, vpls.size() * sizeof(gpu::VplGpu), vpls.data());
+  const float diameter = 2.0f * scene.bounds().radius();
+  const PointHierarchy h = PointHierarchy::build(TriangleSoup::fromScene(scene),
+                                                 float(s.getFloat("micro.leaf_size")) * diameter, roots);
+  std::vector<glm::vec3> triangleAlbedo;
+  for (const Mesh& mesh : scene.meshes)
+    triangleAlbedo.insert(triangleAlbedo.end(), mesh.indices.size() / 3, scene.materials[size_t(mesh.material)].albedo);
+  const std::vector<glm::vec3> albedo = h.nodeMeans(triangleAlbedo);
+  const float offset = manylight::bounceRandom(uint32_t(s.getInt("vpl_sample.seed")), 2).sourceOffset;
+  long same = 0, covered = 0, total = 0;
+  double gpuFlux = 0.0, cpuFlux = 0.0;
+  for (int layer = 0; layer < sources; ++layer) {
+    const gpu::VplGpu& vpl = vpls[size_t(manylight::bounceSourceIndex(layer, sources, counts[0], offset))];
+    ASSERT_EQ(int(vpl.positionBounce.w), 1);
+    std::vector<float> depth(size_t(res) * res, float(ML_ISM_EMPTY_DEPTH));
+    std::vector<uint32_t> node(size_t(res) * res, ML_MICRO_INNER);
+    micro::TraversalStats stats;
+    stats.onWrite = [&](glm::ivec2 q, float d, uint32_t n) {
+      const size_t i = size_t(q.y) * size_t(res) + size_t(q.x);
+      if (d < depth[i] || (d == depth[i] && n < node[i])) {
+        depth[i] = d;
+        node[i] = n;
+      }
+    };
+    std::vector<float> unused(size_t(res) * res, float(ML_ISM_EMPTY_DEPTH));
+    micro::splatVpl(h, glm::vec3(vpl.positionBounce), glm::vec3(vpl.normal), res, diameter,
+                    float(s.getFloat("vpl_sample.bounce_cut")), unused, &stats);
+    const std::vector<float> gpu = pass->bounceFlux().readFloats(layer);
+    const float scale = float(counts[0]) / float(sources);
+    for (int y = 0; y < res; ++y)
+      for (int x = 0; x < res; ++x) {
+        const size_t i = size_t(y) * size_t(res) + size_t(x);
+        glm::vec3 expected(0.0f);
+        if (node[i] != ML_MICRO_INNER) {
+          const glm::vec2 uv = (glm::vec2(x, y) + 0.5f) / float(res) * 2.0f - 1.0f;
+          const float q = 1.0f + glm::dot(uv, uv);
+          const float omega = 4.0f / (q * q) * 4.0f / float(res * res);
+          const glm::vec3 a = albedo[node[i]];
+          // The GPU keeps the albedo in half precision.
+          const glm::vec2 rg = glm::unpackHalf2x16(glm::packHalf2x16(glm::vec2(a.r, a.g)));
+          const float b = glm::unpackHalf2x16(glm::packHalf2x16(glm::vec2(a.b, 0.0f))).x;
+          expected = glm::vec3(rg, b) * glm::vec3(vpl.flux) *
+                     (scale * micro::fromParaboloid(uv).z / 3.14159265f * omega);
+          ++covered;
+        }
+        const glm::vec3 g(gpu[4 * i], gpu[4 * i + 1], gpu[4 * i + 2]);
+        ++total;
+        gpuFlux += double(g.x + g.y + g.z);
+        cpuFlux += double(expected.x + expected.y + expected.z);
+        const float err = glm::length(g - expected), mag = glm::length(expected);
+        same += err <= 1e-4f * mag + 1e-12f;
+      }
+  }
+  std::printf("micro bounce RSMs: %ld of %ld texels as on the CPU (%ld covered); flux GPU / CPU = %.6f\n", same, total,
+              covered, gpuFlux / cpuFlux);
+  EXPECT_GT(covered, total / 3);
+  EXPECT_GE(double(same) / double(total), 0.998);
+  EXPECT_NEAR(gpuFlux / cpuFlux, 1.0, 1e-3);
 }
 
 }  // namespace

@@ -101,12 +101,18 @@ TEST_F(StabilityGpu, IndirectLightHardCases) {
   expectFinite(box, box.camera, "imperfect bounce RSMs",
                withSmall({"vpl_sample.bounces=4", "vpl_sample.bounce_visibility=ism", "vpl_sample.bounce_points=256",
                           "vpl_gather.bound=inf"}));
+  for (const std::string cut : {"0.125", "8"})
+    expectFinite(box, box.camera, "micro-rendered bounce RSMs, cut " + cut,
+                 withSmall({"vpl_sample.bounces=4", "vpl_sample.bounce_visibility=micro", "vpl_sample.bounce_cut=" + cut,
+                            "vpl_gather.bound=inf"}));
   expectFinite(box, box.camera, "4 bounces, uniform, interleave 8",
                withSmall({"vpl_sample.bounces=4", "vpl_sample.strategy=uniform", "vpl_gather.interleave=8",
                           "vpl_gather.bound=inf"}));
   const Scene grazing = loadSceneText(sceneJson("", spot({0, 0.001f, 0}, {1, 0, 0})));
   expectFinite(grazing, grazing.camera, "spot grazing the floor, unbounded",
                withSmall({"vpl_gather.bound=inf", "vpl_sample.bounces=2"}));
+  expectFinite(grazing, grazing.camera, "spot grazing the floor, micro-rendered bounce RSMs",
+               withSmall({"vpl_gather.bound=inf", "vpl_sample.bounces=3", "vpl_sample.bounce_visibility=micro"}));
   // Imperfect shadow maps: both splats, with and without pull-push, grazing VPLs, a single (mostly empty) map.
   for (const std::string splat : {"raster", "compute"})
     expectFinite(box, box.camera, "ism visibility, " + splat + " splat",

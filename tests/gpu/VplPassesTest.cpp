@@ -462,7 +462,7 @@ TEST_P(BounceVisibility, BounceVplsLieOnTheSceneAndCarryTheReflectedFlux) {
     EXPECT_NEAR(flux[size_t(b)] / (std::pow(0.5, b) * power), 1.0, tolerance) << "bounce " << b;
   }
 }
-INSTANTIATE_TEST_SUITE_P(ExactAndIsm, BounceVisibility, ::testing::Values("exact", "ism"));
+INSTANTIATE_TEST_SUITE_P(ExactIsmAndMicro, BounceVisibility, ::testing::Values("exact", "ism", "micro"));
 
 }  // namespace
 }  // namespace ml::gputest

@@ -111,6 +111,31 @@ TEST(MicroHierarchy, LeafDiscsTileEveryTriangleAndSpheresHoldTheirChildren) {
   EXPECT_TRUE(PointHierarchy::build(TriangleSoup{}, 0.1f, 4).frontier().empty());
 }
 
+TEST(MicroHierarchy, NodeMeansWeighTheLeavesByArea) {
+  // Two quads of areas 1 and 4 with values 1 and 0.25 (red), and 0 and 1 (green): the root's mean is the area-weighted
+  // one, (1 + 4 · 0.25) / 5 = 0.4 and 4 / 5 = 0.8; every leaf keeps its triangle's value.
+  TriangleSoup soup;
+  addQuad(soup, glm::vec3(0.0f), glm::vec3(1.0f, 0.0f, 0.0f), glm::vec3(0.0f, 1.0f, 0.0f));
+  addQuad(soup, glm::vec3(3.0f, 0.0f, 0.0f), glm::vec3(2.0f, 0.0f, 0.0f), glm::vec3(0.0f, 0.0f, 2.0f));
+  const std::vector<glm::vec3> perTriangle = {{1.0f, 0.0f, 0.5f}, {1.0f, 0.0f, 0.5f}, {0.25f, 1.0f, 0.5f},
+                                              {0.25f, 1.0f, 0.5f}};
+  const PointHierarchy h = PointHierarchy::build(soup, 0.3f, 4);
+  const std::vector<glm::vec3> means = h.nodeMeans(perTriangle);
+  ASSERT_EQ(means.size(), h.nodes().size());
+  EXPECT_NEAR(means[0].r, 0.4f, 1e-5f);
+  EXPECT_NEAR(means[0].g, 0.8f, 1e-5f);
+  EXPECT_NEAR(means[0].b, 0.5f, 1e-6f);
+  for (size_t i = 0; i < h.nodes().size(); ++i) {
+    const MicroNode& n = h.nodes()[i];
+    if (n.leaf(uint32_t(i))) {
+      EXPECT_EQ(means[i], perTriangle[h.sources()[n.leafIndex].triangle]) << "leaf " << i;
+    } else {
+      EXPECT_GE(means[i].r, 0.25f - 1e-5f);
+      EXPECT_LE(means[i].r, 1.0f + 1e-5f);
+    }
+  }
+}
+
 TEST(MicroHierarchy, RefitFollowsMovedVertices) {
   const TriangleSoup soup = testSoup();
   PointHierarchy h = PointHierarchy::build(soup, 0.1f, 16);

@@ -14,8 +14,6 @@
 
 namespace ml {
 
-static_assert(sizeof(MicroNode) == sizeof(gpu::MicroNodeGpu), "MicroNode is uploaded as MicroNodeGpu");
-
 PassDescriptor MicroPass::describe() {
   PassDescriptor d;
   d.name = "micro";
@@ -63,34 +61,11 @@ bool MicroPass::reloadShaders() {
   return mAtlas.reloadShaders() && ok;
 }
 
-void MicroPass::upload() {
-  const std::vector<MicroNode>& nodes = mHierarchy.nodes();
-  const std::vector<uint32_t>& frontier = mHierarchy.frontier();
-  if (nodes.empty()) {
-    const MicroNode none{};
-    mNodes = gl::Buffer(sizeof(MicroNode), &none, "micro nodes");
-    const uint32_t zero = 0;
-    mFrontier = gl::Buffer(sizeof(uint32_t), &zero, "micro frontier");
-    const glm::vec4 corner(0.0f);
-    mTriangles = gl::Buffer(sizeof(corner), &corner, "micro triangles");
-    return;
-  }
-  mNodes = gl::Buffer(nodes.size() * sizeof(MicroNode), nodes.data(), "micro nodes");
-  mFrontier = gl::Buffer(frontier.size() * sizeof(uint32_t), frontier.data(), "micro frontier");
-  const std::vector<glm::vec4>& triangles = mHierarchy.triangles();
-  mTriangles = gl::Buffer(triangles.size() * sizeof(glm::vec4), triangles.data(), "micro triangles");
-}
-
 void MicroPass::sceneMoved(const FrameContext& c, const SceneChanges& changes) {
-  if (changes.objects && mScene != nullptr) updatePositions(TriangleSoup::fromScene(c.scene));
+  if (changes.objects && mHierarchy.built()) updatePositions(TriangleSoup::fromScene(c.scene));
 }
 
-void MicroPass::updatePositions(const TriangleSoup& moved) {
-  if (mHierarchy.nodes().empty()) return;
-  mHierarchy.refit(moved);
-  mNodes.update(0, mHierarchy.nodes().size() * sizeof(MicroNode), mHierarchy.nodes().data());
-  mTriangles.update(0, mHierarchy.triangles().size() * sizeof(glm::vec4), mHierarchy.triangles().data());
-}
+void MicroPass::updatePositions(const TriangleSoup& moved) { mHierarchy.refit(moved); }
 
 void MicroPass::setup(const FrameContext& c) {
   const int vpls = vplSlots(c.scene, c.settings);
@@ -98,16 +73,7 @@ void MicroPass::setup(const FrameContext& c) {
   checkTileSize(tile, "micro.tile_size");
   const float leafSize = float(c.settings.getFloat("micro.leaf_size")) * c.gpuScene.diameter();
   const int roots = c.settings.getInt("micro.roots");
-  if (mScene != &c.scene || leafSize != mLeafSize || roots != mRoots) {
-    mScene = &c.scene;
-    mLeafSize = leafSize;
-    mRoots = roots;
-    mHierarchy = PointHierarchy::build(TriangleSoup::fromScene(c.scene), leafSize, roots);
-    if (mHierarchy.leafSize() > leafSize * 1.001f)
-      logInfo("micro: " + std::to_string(mHierarchy.leafCount()) + " leaves; leaf size grown to " +
-              std::to_string(mHierarchy.leafSize()) + " m to fit");
-    upload();
-  }
+  mHierarchy.ensure(c.scene, leafSize, roots, "micro");
   if (vpls != mVpls || tile != mAtlas.layout().tile || !mAtlas.allocated()) {
     mAtlas.allocate(checkedAtlasLayout(vpls, tile, "micro.tile_size"), true, "micro");
     mVpls = vpls;
@@ -118,11 +84,9 @@ void MicroPass::setup(const FrameContext& c) {
 
 void MicroPass::execute(const FrameContext& c) {
   const ism::AtlasLayout& layout = mAtlas.layout();
-  const int roots = int(mHierarchy.frontier().size());
+  const int roots = mHierarchy.roots();
   c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
-  mNodes.bindStorage(ML_BINDING_MICRO_NODES);
-  mFrontier.bindStorage(ML_BINDING_MICRO_FRONTIER);
-  mTriangles.bindStorage(ML_BINDING_MICRO_TRIANGLES);
+  mHierarchy.bind();
   mAtlas.bindSplatBuffer();
   if (roots > 0) {
     mSplat.use();

@@ -9,7 +9,7 @@
 #include "gl/Program.h"
 #include "passes/Pass.h"
 #include "passes/ism/IsmAtlas.h"
-#include "passes/micro/PointHierarchy.h"
+#include "passes/micro/MicroHierarchyGpu.h"
 
 namespace ml {
 
@@ -23,20 +23,16 @@ class MicroPass final : public Pass {
   bool reloadShaders() override;
 
   const ism::AtlasLayout& layout() const { return mAtlas.layout(); }
-  const PointHierarchy& hierarchy() const { return mHierarchy; }
+  const PointHierarchy& hierarchy() const { return mHierarchy.hierarchy(); }
   // New vertex positions for the same triangles (an animated scene): the hierarchy is refitted, not rebuilt.
   void updatePositions(const TriangleSoup& moved);
   void sceneMoved(const FrameContext& context, const SceneChanges& changes) override;
 
  private:
-  void upload();
   gl::Program mSplat;
   IsmAtlas mAtlas;
-  PointHierarchy mHierarchy;
-  gl::Buffer mNodes, mFrontier, mTriangles;
-  const Scene* mScene = nullptr;
-  float mLeafSize = -1.0f;
-  int mRoots = 0, mVpls = 0;
+  MicroHierarchyGpu mHierarchy;
+  int mVpls = 0;
 };
 
 }  // namespace ml

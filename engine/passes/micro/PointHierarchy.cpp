@@ -235,6 +235,37 @@ void PointHierarchy::fitBounds() {
   }
 }
 
+std::vector<glm::vec3> PointHierarchy::nodeMeans(const std::vector<glm::vec3>& perTriangle) const {
+  // A subtree is the node range [i, skip): prefix sums over the nodes of (area, area × value) of the leaves.
+  std::vector<double> area(mNodes.size() + 1, 0.0);
+  std::vector<glm::dvec3> weighted(mNodes.size() + 1, glm::dvec3(0.0));
+  for (size_t i = 0; i < mNodes.size(); ++i) {
+    area[i + 1] = area[i];
+    weighted[i + 1] = weighted[i];
+    const MicroNode& n = mNodes[i];
+    if (!n.leaf(uint32_t(i))) continue;
+    const glm::dvec3 a(mTriangles[3 * size_t(n.leafIndex)]), b(mTriangles[3 * size_t(n.leafIndex) + 1]),
+        c(mTriangles[3 * size_t(n.leafIndex) + 2]);
+    const double s = 0.5 * glm::length(glm::cross(b - a, c - a));
+    const uint32_t t = mSources[n.leafIndex].triangle;
+    const glm::dvec3 v = t < perTriangle.size() ? glm::dvec3(perTriangle[t]) : glm::dvec3(0.0);
+    area[i + 1] += s;
+    weighted[i + 1] += s * v;
+  }
+  std::vector<glm::vec3> means(mNodes.size(), glm::vec3(0.0f));
+  for (size_t i = 0; i < mNodes.size(); ++i) {
+    const size_t end = mNodes[i].skip;
+    const double s = area[end] - area[i];
+    if (s > 0.0) {
+      means[i] = glm::vec3((weighted[end] - weighted[i]) / s);
+    } else if (mNodes[i].leaf(uint32_t(i))) {
+      const uint32_t t = mSources[mNodes[i].leafIndex].triangle;
+      if (t < perTriangle.size()) means[i] = perTriangle[t];
+    }
+  }
+  return means;
+}
+
 void PointHierarchy::refit(const TriangleSoup& moved) {
   for (size_t k = 0; k < mSources.size(); ++k) {
     const uint32_t index = mLeafNode[k];

@@ -59,6 +59,9 @@ class PointHierarchy {
   // Leaf j's sub-triangle: corners 3j..3j+2 (w = 0), in leaf order; the GPU's triangle buffer.
   const std::vector<glm::vec4>& triangles() const { return mTriangles; }
   size_t leafCount() const { return mSources.size(); }
+  // Per node, the area-weighted mean over its leaves of a value given per triangle of the soup (a leaf: its
+  // triangle's value); zero for a node of zero area. E.g. the albedo a micro-rendered RSM gives a cut node.
+  std::vector<glm::vec3> nodeMeans(const std::vector<glm::vec3>& perTriangle) const;
   float leafSize() const { return mLeafSize; }  // as used (≥ the one asked)
 
  private:

@@ -16,6 +16,8 @@
 #include "passes/ism/IsmPointSet.h"
 #include "scene/SpotFalloff.h"
 #include "shared/Bindings.h"
+#include "shared/Ism.h"
+#include "shared/Micro.h"
 #include "shared/Vpl.h"
 
 namespace ml {
@@ -85,10 +87,14 @@ void VplSamplePass::registerSettings(PropertyRegistry& r) {
   r.addInt("vpl_sample.bounce_sources", 64, 1, ML_MAX_BOUNCE_SOURCES, "VPLs",
            "VPLs of a bounce that render a paraboloid RSM to continue their paths into the next bounce");
   r.addInt("vpl_sample.bounce_resolution", 64, 16, 512, "texels", "width and height of each further-bounce RSM");
-  r.addEnum("vpl_sample.bounce_visibility", "exact", {"exact", "ism"},
-            "further-bounce RSMs rasterised from the triangles, or splatted from surface points (imperfect RSMs)");
+  r.addEnum("vpl_sample.bounce_visibility", "exact", {"exact", "ism", "micro"},
+            "further-bounce RSMs rasterised from the triangles, splatted from surface points (imperfect RSMs), or "
+            "micro-rendered from the point hierarchy of micro (micro.leaf_size, micro.roots)");
   r.addInt("vpl_sample.bounce_points", 8192, 256, 65536, "points",
            "bounce_visibility = ism: surface points splatted into each further-bounce RSM");
+  r.addFloat("vpl_sample.bounce_cut", 3.0, 0.125, 8.0, "texels",
+             "bounce_visibility = micro: an inner node of the point hierarchy spanning at most this many texels of a "
+             "further-bounce RSM (half as many for a thick one) is splatted whole, as micro.cut");
   r.addInt("vpl_sample.media_count", -1, -1, ML_MAX_MEDIA_VPLS, "VPLs",
            "scenes with a medium: VPLs from random walks through it (scattering events, and surface hits after one), "
            "on top of vpl_sample.count; −1: half of vpl_sample.count");
@@ -105,13 +111,19 @@ VplSamplePass::VplSamplePass()
                  "", "vpl_sample bounce RSM"),
       mBouncePoints({{gl::Stage::Vertex, "passes/vpl_sample/bounce_points.vert"},
                      {gl::Stage::Fragment, "passes/vpl_sample/bounce_points.frag"}},
-                    "", "vpl_sample imperfect bounce RSM") {}
+                    "", "vpl_sample imperfect bounce RSM"),
+      mBounceMicro({{gl::Stage::Compute, "passes/vpl_sample/bounce_micro.comp"}}, "", "vpl_sample micro bounce RSM"),
+      mBounceMicroResolve({{gl::Stage::Vertex, "common/fullscreen.vert"},
+                           {gl::Stage::Fragment, "passes/vpl_sample/bounce_micro.frag"}},
+                          "", "vpl_sample micro bounce RSM resolve") {}
 
 bool VplSamplePass::reloadShaders() {
   bool ok = mWeights.reload();
   ok = mPyramid.reload() && ok;
   ok = mSample.reload() && ok;
   ok = mBouncePoints.reload() && ok;
+  ok = mBounceMicro.reload() && ok;
+  ok = mBounceMicroResolve.reload() && ok;
   return mBounceRsm.reload() && ok;
 }
 
@@ -229,10 +241,11 @@ namespace {
 constexpr float kBouncePointDepthTolerance = 0.1f;
 }  // namespace
 
-void VplSamplePass::sceneMoved(const FrameContext&, const SceneChanges& changes) {
+void VplSamplePass::sceneMoved(const FrameContext& c, const SceneChanges& changes) {
   if (changes.objects) {
     mPointScene = nullptr;
     mPowerScene = nullptr;
+    if (mMicro.built()) mMicro.refit(TriangleSoup::fromScene(c.scene));
   }
   if (changes.objects || changes.media) mWalkScene = nullptr;
 }
@@ -307,6 +320,67 @@ void VplSamplePass::splatBounceRsm(int sources, int previousFirst, int previousC
   gl::memoryBarrierAll();
 }
 
+void VplSamplePass::microBounceRsm(int sources, int previousFirst, int previousCount, float offset, bool fromShares,
+                                   const FrameContext& c) {
+  const float leafSize = float(c.settings.getFloat("micro.leaf_size")) * c.gpuScene.diameter();
+  mMicro.ensure(c.scene, leafSize, c.settings.getInt("micro.roots"), "vpl_sample");
+  const int resolution = mBounce.resolution();
+  const size_t texels = size_t(resolution) * size_t(resolution) * size_t(mBounce.layers());
+  if (mMicroDepth.size() != texels * sizeof(uint32_t)) {
+    const std::vector<float> empty(texels, float(ML_ISM_EMPTY_DEPTH));
+    mMicroDepth = gl::Buffer(texels * sizeof(uint32_t), empty.data(), "vpl_sample micro bounce depth bits");
+    const std::vector<uint32_t> none(texels, ML_MICRO_INNER);
+    mMicroNodes = gl::Buffer(texels * sizeof(uint32_t), none.data(), "vpl_sample micro bounce nodes");
+  }
+  const float sourceScale = float(previousCount) / float(sources);
+  c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
+  mShares.bindStorage(ML_BINDING_VPL_SHARES);
+  mMicro.bind();
+  mMicroDepth.bindStorage(ML_BINDING_ISM_DEPTH_BITS);
+  mMicroNodes.bindStorage(ML_BINDING_BOUNCE_MICRO_NODES);
+  const int roots = mMicro.roots();
+  if (roots > 0) {
+    mBounceMicro.use();
+    mBounceMicro.set("uRoots", roots);
+    mBounceMicro.set("uTile", resolution);
+    mBounceMicro.set("uFar", c.gpuScene.diameter());
+    mBounceMicro.set("uCut", float(c.settings.getFloat("vpl_sample.bounce_cut")));
+    // Each layer's source VPL (spread evenly), or the source table's (shared sources).
+    std::vector<int32_t> list(size_t(sources), 0);
+    for (int s = 0; s < sources; ++s)
+      list[size_t(s)] = previousFirst + manylight::bounceSourceIndex(s, sources, previousCount, offset);
+    if (mSourceList.size() < list.size() * sizeof(int32_t))
+      mSourceList = gl::Buffer(size_t(ML_MAX_BOUNCE_SOURCES) * sizeof(int32_t), nullptr, "vpl_sample bounce sources");
+    mSourceList.update(0, list.size() * sizeof(int32_t), list.data());
+    mSourceList.bindStorage(ML_BINDING_BOUNCE_SOURCE_LIST);
+    mBounceMicro.set("uSourceVpl", previousFirst);
+    mBounceMicro.set("uSourceShare", fromShares ? 0 : -1);
+    // Nearest distance per texel for every source, then the node that has it.
+    for (int pass = 0; pass < 2; ++pass) {
+      mBounceMicro.set("uPass", pass);
+      gl::dispatchCompute((roots + ML_MICRO_GROUP - 1) / ML_MICRO_GROUP, sources, 1);
+      gl::memoryBarrierAll();
+    }
+  }
+  mMicro.bindAlbedo(ML_BINDING_MICRO_ALBEDO);
+  mBounceMicroResolve.use();
+  bindBounceTransmittance(c, mBounceMicroResolve);
+  mBounceMicroResolve.set("uResolution", resolution);
+  mBounceMicroResolve.set("uFar", c.gpuScene.diameter());
+  mBounceMicroResolve.set("uSourceScale", sourceScale);
+  gl::setViewport(0, 0, resolution, resolution);
+  gl::setCull(gl::Cull::None);
+  for (int s = 0; s < mBounce.layers(); ++s) {
+    mBounce.bindAndClear(s);
+    if (s >= sources) continue;
+    gl::setDepth(gl::DepthTest::Always, false);
+    mBounceMicroResolve.set("uLayer", s);
+    setSource(mBounceMicroResolve, s, sources, previousFirst, previousCount, offset, fromShares);
+    gl::drawFullscreenTriangle();
+  }
+  gl::memoryBarrierAll();  // the reset buffers, before the next bounce's atomics
+}
+
 void VplSamplePass::walkMedium(const FrameContext& c) {
   const int count = walkVplFirst(c.scene, c.settings);
   const int media = mediaVplCount(c.scene, c.settings);
@@ -379,7 +453,7 @@ void VplSamplePass::execute(const FrameContext& c) {
   const int total = c.settings.getInt("vpl_sample.count");
   const int bounces = c.settings.getInt("vpl_sample.bounces");
   const uint32_t seed = uint32_t(c.settings.getInt("vpl_sample.seed"));
-  const bool ismBounces = c.settings.getEnum("vpl_sample.bounce_visibility") == "ism";
+  const std::string bounceVisibility = c.settings.getEnum("vpl_sample.bounce_visibility");
   const std::vector<int> counts = manylight::vplCountsPerBounce(total, bounces);
   const bool spots = c.resources.has("rsm.flux");
   const int emitterVpls = emitterVplCount(c.scene, c.settings);
@@ -412,8 +486,10 @@ void VplSamplePass::execute(const FrameContext& c) {
     const bool fromShares = sharedSources > 0 && sharedSources <= sources;
     if (fromShares) sources = sharedSources;
     const float offset = manylight::bounceRandom(seed, stream).sourceOffset;
-    if (ismBounces)
+    if (bounceVisibility == "ism")
       splatBounceRsm(sources, previousFirst, previousCount, offset, fromShares, c);
+    else if (bounceVisibility == "micro")
+      microBounceRsm(sources, previousFirst, previousCount, offset, fromShares, c);
     else
       renderBounceRsm(sources, previousFirst, previousCount, offset, fromShares, c);
     gl::resetState();

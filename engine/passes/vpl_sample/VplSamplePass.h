@@ -12,6 +12,7 @@
 #include "gl/Program.h"
 #include "passes/Pass.h"
 #include "passes/common/RsmTargets.h"
+#include "passes/micro/MicroHierarchyGpu.h"
 #include "passes/vpl_sample/MediaWalk.h"
 #include "shared/Vpl.h"
 
@@ -53,6 +54,9 @@ class VplSamplePass final : public Pass {
   // bounce_visibility = ism: the same maps splatted from surface points (imperfect RSMs).
   void splatBounceRsm(int sources, int previousFirst, int previousCount, float offset, bool fromShares,
                       const FrameContext& c);
+  // bounce_visibility = micro: the same maps micro-rendered from micro's point hierarchy (bounce_micro.comp, .frag).
+  void microBounceRsm(int sources, int previousFirst, int previousCount, float offset, bool fromShares,
+                      const FrameContext& c);
   // The source of bounce RSM s: its VPL index, and the share it is weighted by (uSourceShare, −1: uSourceScale).
   static void setSource(gl::Program& program, int s, int sources, int previousFirst, int previousCount, float offset,
                         bool fromShares);
@@ -61,7 +65,10 @@ class VplSamplePass final : public Pass {
   void walkMedium(const FrameContext& c);
   static void bindBounceTransmittance(const FrameContext& c, gl::Program& program);
 
-  gl::Program mWeights, mPyramid, mSample, mBounceRsm, mBouncePoints;
+  gl::Program mWeights, mPyramid, mSample, mBounceRsm, mBouncePoints, mBounceMicro, mBounceMicroResolve;
+  MicroHierarchyGpu mMicro;       // bounce_visibility = micro
+  gl::Buffer mMicroDepth, mMicroNodes;  // per texel of every layer: nearest distance bits, the node that has it
+  gl::Buffer mSourceList;                // per layer: its source VPL (sources spread evenly)
   gl::Buffer mPoints;  // BouncePoint (bounce_points.vert), `sources` slices of `points` each
   int mPointSlices = 0, mPointsPerSlice = 0;
   const Scene* mPointScene = nullptr;
