@@ -102,6 +102,7 @@ nlohmann::json runCapture(const CaptureScript& script, const Scene& scene, GlCon
     entry["gpu_ms"] = passes;
     entry["gpu_total_ms"] = median.gpuTotalMs;
     entry["cpu_frame_ms"] = median.cpuMs;
+    entry["vpl_flux"] = vplFluxJson(renderer);
     summary["frames"].push_back(entry);
     for (const std::string& p : renderer.passNames())  // frames may run different passes (settings sweeps)
       if (std::find(passOrder.begin(), passOrder.end(), p) == passOrder.end()) passOrder.push_back(p);

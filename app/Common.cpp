@@ -9,6 +9,7 @@
 
 #include "core/Error.h"
 #include "image/ImageIO.h"
+#include "shared/Vpl.h"
 
 namespace ml::app {
 
@@ -89,6 +90,23 @@ FrameTimings medianTimings(const std::vector<FrameTimings>& frames) {
   return out;
 }
 
+nlohmann::json vplFluxJson(const Renderer& renderer) {
+  nlohmann::json perBounce = nlohmann::json::array();
+  if (!renderer.resources().hasBuffer("vpl_sample.vpls")) return perBounce;
+  const int count = renderer.settings().getInt("vpl_sample.count");
+  std::vector<gpu::VplGpu> vpls(size_t(std::max(count, 0)));
+  renderer.resources().getBuffer("vpl_sample.vpls").read(0, vpls.size() * sizeof(gpu::VplGpu), vpls.data());
+  std::vector<glm::dvec3> flux;
+  for (const gpu::VplGpu& v : vpls) {
+    const int bounce = int(v.positionBounce.w);
+    if (bounce < 1 || bounce > 64) continue;  // unused slot
+    if (flux.size() < size_t(bounce)) flux.resize(size_t(bounce), glm::dvec3(0.0));
+    flux[size_t(bounce - 1)] += glm::dvec3(v.flux);
+  }
+  for (const glm::dvec3& f : flux) perBounce.push_back({f.x, f.y, f.z});
+  return perBounce;
+}
+
 nlohmann::json statsJson(const Scene& scene, const Renderer& renderer, const GlContext& context,
                          const FrameTimings& timings, int timedFrames) {
   nlohmann::json passes = nlohmann::json::array();
@@ -105,6 +123,7 @@ nlohmann::json statsJson(const Scene& scene, const Renderer& renderer, const GlC
           {"cpu_frame_ms", timings.cpuMs},
           {"triangles", scene.triangleCount()},
           {"lights", scene.lights.size()},
+          {"vpl_flux", vplFluxJson(renderer)},
           {"settings", renderer.settings().toJson()}};
 }
 

@@ -39,6 +39,9 @@ struct HeadlessOptions {
 // Median of per-frame timings (GPU per pass, GPU total, CPU).
 FrameTimings medianTimings(const std::vector<FrameTimings>& frames);
 
+// The flux (W, RGB) the surface VPLs of each bounce carry, read back from vpl_sample.vpls: [[r, g, b] of bounce 1,
+// ...]; empty when the frame made no VPLs.
+nlohmann::json vplFluxJson(const Renderer& renderer);
 nlohmann::json statsJson(const Scene& scene, const Renderer& renderer, const GlContext& context,
                          const FrameTimings& timings, int timedFrames);
 

@@ -19,8 +19,16 @@ the agreement per lookup: the fraction of the gather's (pixel, VPL) lookups wher
 on lit (V ≥ 0.5) or shadowed, on 32×32 pixels × 256 VPLs (cornell_spot) and × 64 VPLs (cornell_dense), from its
 tuning test IsmPassGpu.DISABLED_SettingsSweep, and against exact maps of 128² as well (the resolution's share).
 
-One bounce (vpl_sample.bounces = 1: further-bounce RSMs rasterise the whole scene per source and would dominate the
-dense scene); 64×64 images (the maps' cost does not depend on the image). Times are medians of GL timer queries; on
+Then the further-bounce RSMs (vpl_sample.bounce_visibility): one more capture per scene with 4 bounces (cornell_spot
+1024 VPLs, cornell_dense 256; the gather's visibility ism, the same in every frame) renders `exact` (the maps
+rasterised from the split triangles), `ism` (imperfect RSMs from 8192 points each), `micro` (micro-rendered, cut at
+vpl_sample.bounce_cut = 3 texels) and `micro_cut1.5`. Reported: vpl_sample's median GPU time, the triangle maps' time
+over it, the flux the VPLs of bounces 2–4 carry against the triangle maps' (from the capture's `vpl_flux`: each
+bounce's VPLs carry their RSMs' whole reflected flux, so this compares what the maps saw), and the `indirect`
+layer's relMSE and energy against the triangle maps' frame.
+
+The shadow-map tables use one bounce (vpl_sample.bounces = 1: the triangle bounce RSMs rasterise the whole scene per
+source and would dominate the dense scene); 64×64 images (the maps' cost does not depend on the image). Times are medians of GL timer queries; on
 llvmpipe read the ratios, each measured within one capture (one process). DIR gets bench_micro.md (also printed),
 bench_micro.csv and captures/. Exit status: 0 success, 1 runtime failure, 2 bad input.
 """
@@ -58,6 +66,12 @@ CONFIGS = [
     ("micro_tile64", {"vpl_gather.visibility": "micro", "micro.tile_size": 64}),
 ]
 PASS = {"exact": "shadow_exact", "ism": "ism"}
+BOUNCE_CONFIGS = [
+    ("exact", {"vpl_sample.bounce_visibility": "exact"}),
+    ("ism", {"vpl_sample.bounce_visibility": "ism"}),
+    ("micro", {"vpl_sample.bounce_visibility": "micro"}),
+    ("micro_cut1.5", {"vpl_sample.bounce_visibility": "micro", "vpl_sample.bounce_cut": 1.5}),
+]
 FULL = {"size": (64, 64), "counts": {"cornell_spot": 1024, "cornell_dense": 256}, "warmup": 1, "frames": 2}
 QUICK = {"size": (16, 16), "counts": {"cornell_spot": 32, "cornell_dense": 8}, "warmup": 0, "frames": 1}
 # Agreement runs of the GPU tests' sweep: (scene, VPLs, label, sweep items).
@@ -120,6 +134,43 @@ def agreement(binary: Path) -> list[dict]:
     return rows
 
 
+def luminance(rgb) -> float:
+    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
+
+
+def bounce_maps(a, cfg, work: Path, keep: Path) -> list[dict]:
+    """One capture per scene, 4 bounces: the further-bounce RSMs from triangles, points and the point hierarchy."""
+    rows = []
+    for scene_name, scene in SCENES.items():
+        count = cfg["counts"][scene_name]
+        settings = {"render.size": list(cfg["size"]), "vpl_sample.bounces": 4, "vpl_gather.bound": 4,
+                    "vpl_gather.visibility": "ism", "light_shadow.resolution": 512, "vpl_sample.count": count}
+        dense = scene_name == "cornell_dense"  # one warm-up frame even there: the hierarchy is built in it
+        script = {"version": 1, "scene": str(scene), "settings": settings, "outputs": ["exr"],
+                  "layers": ["combined", "indirect"],
+                  "timing": {"warmup": cfg["warmup"], "frames": 1 if dense else cfg["frames"]},
+                  "frames": [{"name": n, "settings": s} for n, s in BOUNCE_CONFIGS]}
+        summary, folder = run_capture(a.exe, script, f"{scene_name}_{count}_bounces", work, keep)
+        frames = {f["name"]: f for f in summary["frames"]}
+        ref = frames["exact"]
+
+        def later_flux(frame):
+            return sum(luminance(f) for f in frame.get("vpl_flux", [])[1:])
+        for n, _ in BOUNCE_CONFIGS:
+            f = frames[n]
+            ms = f["gpu_ms"]["vpl_sample"]
+            row = {"scene": scene_name, "vpls": count, "config": n, "sample_ms": ms,
+                   "exact_over": ref["gpu_ms"]["vpl_sample"] / ms,
+                   "flux_ratio": later_flux(f) / max(later_flux(ref), 1e-30)}
+            if n != "exact":
+                e = errors(folder, f, folder, ref)
+                row.update(relmse=e["relmse"], energy_ratio=e["energy_ratio"])
+            rows.append(row)
+            print(f"  {scene_name} {count} bounce RSMs {n}: {ms:.1f} ms", file=sys.stderr)
+        shutil.rmtree(folder)
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description="micro-rendered vs imperfect vs exact shadow maps: cost and agreement")
     ap.add_argument("-o", "--out", required=True, type=Path)
@@ -164,6 +215,7 @@ def build(a, cfg, result: Path):
                 rows.append(row)
                 print(f"  {scene_name} {count} {n}: {t[n]:.1f} ms", file=sys.stderr)
             shutil.rmtree(folder)
+        bounce_rows = bounce_maps(a, cfg, work, keep)
         agree = [] if a.quick or not a.gpu_tests.is_file() else agreement(a.gpu_tests)
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -176,6 +228,14 @@ def build(a, cfg, result: Path):
              fmt(r.get("relmse")), fmt(r.get("flip_indirect")), fmt(r.get("energy_ratio"), 4)] for r in rows]
     md.append(markdown_table(["scene", "VPLs", "config", "maps ms", "× ISM", "exact ÷", "relMSE", "FLIP indirect",
                               "energy"], body))
+    md.append("\n## Further-bounce RSMs (vpl_sample.bounce_visibility), 4 bounces\n")
+    md.append("vpl_sample ms: median GPU ms of vpl_sample (the further-bounce RSMs and the sampling); tri ÷ = the "
+              "triangle maps' time over its; flux 2–4: what the VPLs of bounces 2 to 4 carry over the triangle maps' "
+              "(luminance); relMSE and energy of `indirect` against the triangle maps' frame.\n")
+    md.append(markdown_table(["scene", "VPLs", "bounce RSMs", "vpl_sample ms", "tri ÷", "flux 2–4", "relMSE", "energy"],
+                             [[r["scene"], r["vpls"], r["config"], f"{r['sample_ms']:.1f}", fmt(r["exact_over"]),
+                               fmt(r["flux_ratio"], 4), fmt(r.get("relmse")), fmt(r.get("energy_ratio"), 4)]
+                              for r in bounce_rows]))
     if agree:
         md.append("\n## Agreement with exact visibility per lookup (V ≥ 0.5 on both sides or on neither)\n")
         md.append("32×32 pixels × 256 VPLs (cornell_spot), × 64 VPLs (cornell_dense); exact maps of 32² a face "
@@ -188,7 +248,7 @@ def build(a, cfg, result: Path):
     md.append(f"\nWall time of the benchmark: {time.monotonic() - t_start:.0f} s.")
     text = "\n".join(md) + "\n"
     (result / "bench_micro.md").write_text(text)
-    all_rows = rows + [dict(r, kind="agreement") for r in agree]
+    all_rows = rows + [dict(r, kind="bounce_rsm") for r in bounce_rows] + [dict(r, kind="agreement") for r in agree]
     keys = sorted({k for r in all_rows for k in r})
     write_csv(result / "bench_micro.csv", keys, [[r.get(k) for k in keys] for r in all_rows], float_format=None)
     print(text)

@@ -147,6 +147,10 @@ void VplSamplePass::setup(const FrameContext& c) {
     mShares = gl::Buffer(none.size() * sizeof(manylight::SharedSource), none.data(), "vpl_sample sources");
   }
   c.resources.put("vpl_sample.bounce_flux", &mBounce.ownFlux());
+  // The point hierarchy of micro-rendered bounce RSMs (a CPU build when the scene or its settings change).
+  if (bounceRsms && c.settings.getEnum("vpl_sample.bounce_visibility") == "micro")
+    mMicro.ensure(c.scene, float(c.settings.getFloat("micro.leaf_size")) * c.gpuScene.diameter(),
+                  c.settings.getInt("micro.roots"), "vpl_sample");
 }
 
 void VplSamplePass::sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux,
@@ -322,8 +326,6 @@ void VplSamplePass::splatBounceRsm(int sources, int previousFirst, int previousC
 
 void VplSamplePass::microBounceRsm(int sources, int previousFirst, int previousCount, float offset, bool fromShares,
                                    const FrameContext& c) {
-  const float leafSize = float(c.settings.getFloat("micro.leaf_size")) * c.gpuScene.diameter();
-  mMicro.ensure(c.scene, leafSize, c.settings.getInt("micro.roots"), "vpl_sample");
   const int resolution = mBounce.resolution();
   const size_t texels = size_t(resolution) * size_t(resolution) * size_t(mBounce.layers());
   if (mMicroDepth.size() != texels * sizeof(uint32_t)) {
