@@ -4,12 +4,17 @@
 // stack) walked from a VPL at y with unit normal n into its `tile`-wide paraboloid map. A sphere wholly below the
 // VPL's surface, or in its plane, is skipped with its subtree; an inner node spanning at most `cut` texels at its
 // nearest distance (microCutFor: half as many for a thick one), or a leaf, is splatted: each texel near its centre
-// whose centre ray hits it (a leaf's sub-triangle, a flat node's disc, a thick node's sphere) is handed to
+// whose centre ray hits it (a leaf's sub-triangle, a flat node's disc — its rectangle where the including shader
+// defines ML_MICRO_NODE_RECTS —, a thick node's sphere) is handed to
 // microWrite(texel, hit distance / far, node index), which the including shader defines. CPU twin:
 // engine/passes/micro/MicroMath.h (splatVpl).
 #include "common/micro.glsl"
 
 layout(std430, binding = ML_BINDING_MICRO_TRIANGLES) readonly buffer MicroTriangles { vec4 uTriangles[]; };
+#ifdef ML_MICRO_NODE_RECTS
+// Defined by a shader that splats flat nodes as their rectangles (shared/Micro.h, the bounce RSMs' node data).
+layout(std430, binding = ML_BINDING_MICRO_BOUNCE_NODES) readonly buffer MicroBounceNodes { uvec4 uBounceNodes[]; };
+#endif
 
 // Defined by the including shader: texel q (0 .. tile − 1 on both axes) of the VPL's map sees node `node` at
 // distance depth × far (depth > 0).
@@ -51,6 +56,12 @@ void microSplatNode(uint index, vec3 c, float dist, MicroNodeGpu node, bool leaf
   } else {
     nl = toFrame(unpackOctahedral(node.links.y), t, b, n);
   }
+#ifdef ML_MICRO_NODE_RECTS
+  uvec4 extra = uBounceNodes[index];
+  vec3 ru = toFrame(unpackOctahedral(extra.z), t, b, n);
+  vec3 rv = cross(nl, ru);
+  vec2 halfExtent = unpackHalf2x16(extra.w);
+#endif
   bool isFlat = uintBitsToFloat(node.links.z) <= float(ML_MICRO_FLAT) * r;
   for (int qy = lo.y; qy <= hi.y; ++qy)
     for (int qx = lo.x; qx <= hi.x; ++qx) {
@@ -66,11 +77,29 @@ void microSplatNode(uint index, vec3 c, float dist, MicroNodeGpu node, bool leaf
         if (abs(denom) > 1e-6) {
           h = dot(c, nl) / denom;
           vec3 p = dir * h - c;
+#ifdef ML_MICRO_NODE_RECTS
+          // The rectangle that holds the node's surfaces (in its plane), not the disc of its sphere.
+          if (abs(dot(p, ru)) > halfExtent.x || abs(dot(p, rv)) > halfExtent.y) h = -1.0;
+#else
           if (dot(p, p) > r * r) h = -1.0;
+#endif
         }
       } else {
+#ifdef ML_MICRO_NODE_RECTS
+        // The box that holds the node's surfaces (its rectangle, and its slab along the normal): where the ray
+        // enters it.
+        vec3 o = vec3(-dot(c, ru), -dot(c, rv), -dot(c, nl));  // the VPL in the box's frame
+        vec3 d = vec3(dot(dir, ru), dot(dir, rv), dot(dir, nl));
+        vec3 e = vec3(halfExtent, uintBitsToFloat(node.links.z));
+        vec3 inv = 1.0 / d;
+        vec3 t0 = (-e - o) * inv, t1 = (e - o) * inv;
+        vec3 lo3 = min(t0, t1), hi3 = max(t0, t1);
+        float enter = max(max(lo3.x, lo3.y), lo3.z), leave = min(min(hi3.x, hi3.y), hi3.z);
+        if (enter <= leave && enter > 0.0) h = enter;
+#else
         float along = dot(c, dir);
         if (dot(c, c) - along * along <= r * r) h = along;
+#endif
       }
       if (h > 0.0) microWrite(q, h / far, index);
     }

@@ -22,7 +22,7 @@
 #define ML_BINDING_INSTANCES 11     // GpuScene's per-mesh transforms (common/instances.glsl), bound by its draws
 #define ML_BINDING_VPL_SHARES 12    // vpl_sample's VPLs per layer of the last shared bounce (float n_l, layerShares)
 #define ML_BINDING_BOUNCE_MICRO_NODES 13 // vpl_sample's micro-rendered bounce RSMs: the node each texel sees
-#define ML_BINDING_MICRO_ALBEDO 14  // the point hierarchy's node albedo (two packHalf2x16: rg, b)
+#define ML_BINDING_MICRO_BOUNCE_NODES 14 // the point hierarchy's node albedo and rectangle (shared/Micro.h)
 #define ML_BINDING_BOUNCE_SOURCE_LIST 15 // vpl_sample's micro-rendered bounce RSMs: each layer's source VPL
 
 // ---- Texture units ----

@@ -30,6 +30,11 @@
 // the VPL's own surface (and its tessellation's rounding) lies there, and it occludes nothing above the plane.
 #define ML_MICRO_MIN_ELEVATION 0.002
 
+// What micro-rendered RSMs (vpl_sample.bounce_visibility = micro) read per node, in a buffer of uvec4 at
+// ML_BINDING_MICRO_BOUNCE_NODES (engine/passes/micro/MicroHierarchyGpu.h, packBounceNodes): x = packHalf2x16(albedo
+// r, g), y = packHalf2x16(albedo b, 0), z = the rectangle's tangent (octahedral), w = packHalf2x16(its half-extents
+// along the tangent and along normal × tangent). A flat node is splatted as that rectangle, not its sphere's disc.
+
 ML_GPU_BEGIN
 struct MicroNodeGpu {
   vec4 sphere;  // xyz: centre (m); w: radius (m)

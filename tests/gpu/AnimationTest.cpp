@@ -124,9 +124,9 @@ INSTANTIATE_TEST_SUITE_P(Visibility, AnimationGpu,
                                            Placed{"micro", {"vpl_gather.visibility=micro"}},
                                            // The hierarchy built at the first frame and refitted cuts a little
                                            // differently from one built at the placed positions, so the bounce RSMs'
-                                           // texels (and VPLs) differ slightly: 1.6e-5 to 3.5e-5 measured, and
-                                           // 1.7e-4 to 5.5e-4 when the refit is left out.
-                                           Placed{"micro_bounces", {"vpl_sample.bounce_visibility=micro"}, false, 6e-5}),
+                                           // texels (and VPLs) differ slightly: up to 7.7e-5 measured, and
+                                           // 1.7e-4 to 6.6e-4 when the refit is left out.
+                                           Placed{"micro_bounces", {"vpl_sample.bounce_visibility=micro"}, false, 1.2e-4}),
                          [](const auto& p) { return std::string(p.param.name); });
 
 // The imperfect shadow maps' points follow a moving object: the same (triangle, barycentrics) set as on the first

@@ -1,11 +1,15 @@
 // micro vs CPU (engine/README.md, Tests): the raw atlas of the cut traversal against the CPU traversal of the same
 // hierarchy (engine/passes/micro/MicroMath.h), VPL by VPL; the agreement with exact visibility is measured with the
 // ISM's in IsmPassTest.cpp (one lookup code for both).
+#include <cmath>
+#include <map>
+
 #include <glm/gtc/packing.hpp>
 
 #include "GpuTestUtil.h"
 #include "passes/common/ManyLightMath.h"
 #include "passes/ism/IsmMath.h"
+#include "passes/micro/MicroHierarchyGpu.h"
 #include "passes/micro/MicroMath.h"
 #include "passes/micro/PointHierarchy.h"
 #include "passes/vpl_sample/VplSamplePass.h"
@@ -86,10 +90,7 @@ TEST_F(MicroPassGpu, BounceRsmMatchesTheCpuTraversal) {
   const float diameter = 2.0f * scene.bounds().radius();
   const PointHierarchy h = PointHierarchy::build(TriangleSoup::fromScene(scene),
                                                  float(s.getFloat("micro.leaf_size")) * diameter, roots);
-  std::vector<glm::vec3> triangleAlbedo;
-  for (const Mesh& mesh : scene.meshes)
-    triangleAlbedo.insert(triangleAlbedo.end(), mesh.indices.size() / 3, scene.materials[size_t(mesh.material)].albedo);
-  const std::vector<glm::vec3> albedo = h.nodeMeans(triangleAlbedo);
+  const std::vector<glm::uvec4> bounceNodes = packBounceNodes(h, sceneTriangleAlbedo(scene));
   const float offset = manylight::bounceRandom(uint32_t(s.getInt("vpl_sample.seed")), 2).sourceOffset;
   long same = 0, covered = 0, total = 0;
   double gpuFlux = 0.0, cpuFlux = 0.0;
@@ -108,7 +109,7 @@ TEST_F(MicroPassGpu, BounceRsmMatchesTheCpuTraversal) {
     };
     std::vector<float> unused(size_t(res) * res, float(ML_ISM_EMPTY_DEPTH));
     micro::splatVpl(h, glm::vec3(vpl.positionBounce), glm::vec3(vpl.normal), res, diameter,
-                    float(s.getFloat("vpl_sample.bounce_cut")), unused, &stats);
+                    float(s.getFloat("vpl_sample.bounce_cut")), unused, &stats, bounceNodes.data());
     const std::vector<float> gpu = pass->bounceFlux().readFloats(layer);
     const float scale = float(counts[0]) / float(sources);
     for (int y = 0; y < res; ++y)
@@ -119,10 +120,8 @@ TEST_F(MicroPassGpu, BounceRsmMatchesTheCpuTraversal) {
           const glm::vec2 uv = (glm::vec2(x, y) + 0.5f) / float(res) * 2.0f - 1.0f;
           const float q = 1.0f + glm::dot(uv, uv);
           const float omega = 4.0f / (q * q) * 4.0f / float(res * res);
-          const glm::vec3 a = albedo[node[i]];
-          // The GPU keeps the albedo in half precision.
-          const glm::vec2 rg = glm::unpackHalf2x16(glm::packHalf2x16(glm::vec2(a.r, a.g)));
-          const float b = glm::unpackHalf2x16(glm::packHalf2x16(glm::vec2(a.b, 0.0f))).x;
+          const glm::vec2 rg = glm::unpackHalf2x16(bounceNodes[node[i]].x);
+          const float b = glm::unpackHalf2x16(bounceNodes[node[i]].y).x;
           expected = glm::vec3(rg, b) * glm::vec3(vpl.flux) *
                      (scale * micro::fromParaboloid(uv).z / 3.14159265f * omega);
           ++covered;
@@ -140,6 +139,107 @@ TEST_F(MicroPassGpu, BounceRsmMatchesTheCpuTraversal) {
   EXPECT_GT(covered, total / 3);
   EXPECT_GE(double(same) / double(total), 0.998);
   EXPECT_NEAR(gpuFlux / cpuFlux, 1.0, 1e-3);
+}
+
+// The nearest hit of a ray from y along unit dir through the hierarchy used as a BVH (spheres, then the leaves'
+// sub-triangles, which tile every triangle exactly): (distance, leaf node), or (-1, 0).
+std::pair<float, uint32_t> rayCastHierarchy(const PointHierarchy& h, const glm::vec3& y, const glm::vec3& dir) {
+  float best = INFINITY;
+  uint32_t hit = 0;
+  const std::vector<MicroNode>& nodes = h.nodes();
+  uint32_t i = 0;
+  while (i < nodes.size()) {
+    const MicroNode& n = nodes[i];
+    const glm::vec3 oc = n.center - y;
+    const float along = glm::dot(oc, dir);
+    const float miss2 = glm::dot(oc, oc) - along * along;
+    if (miss2 > n.radius * n.radius || along + n.radius < 0.0f || along - n.radius > best) {
+      i = n.skip;
+      continue;
+    }
+    if (n.leaf(i)) {
+      const glm::vec4* t = &h.triangles()[3 * size_t(n.leafIndex)];
+      const float d = micro::rayTriangle(dir, glm::vec3(t[0]) - y, glm::vec3(t[1]) - y, glm::vec3(t[2]) - y);
+      if (d > 1e-4f && d < best) {
+        best = d;
+        hit = i;
+      }
+    }
+    ++i;
+  }
+  return {std::isfinite(best) ? best : -1.0f, hit};
+}
+
+TEST_F(MicroPassGpu, BounceRsmFluxAgainstARayCast) {
+  // Each further-bounce RSM's flux against one from a ray cast through every texel centre (the point-sampled truth
+  // both kinds of map estimate): the triangle maps and the micro-rendered ones, source by source.
+  const char* env = std::getenv("ML_MICRO_SCENE");
+  const std::string name = env ? env : "cornell_spot.json";
+  const Scene scene = loadSceneFile(shippedScene(name));
+  const int count = 64, sources = 8, res = 64;
+  const float diameter = 2.0f * scene.bounds().radius();
+  const std::vector<glm::vec3> triangleAlbedo = sceneTriangleAlbedo(scene);
+  std::map<std::string, std::vector<double>> flux;
+  std::vector<double> truth(size_t(sources), 0.0);
+  std::vector<double> voidFlux(size_t(sources), 0.0);
+  for (const std::string visibility : {"exact", "micro"}) {
+    Renderer renderer(scene, makeSettings(scene, {16, 16},
+                                          {"vpl_sample.count=" + std::to_string(count), "vpl_sample.bounces=2",
+                                           "vpl_sample.bounce_visibility=" + visibility, "vpl_gather.visibility=none",
+                                           "vpl_sample.bounce_sources=" + std::to_string(sources),
+                                           "vpl_sample.bounce_resolution=" + std::to_string(res)}));
+    renderer.render(scene.camera, 0, 0.0);
+    const auto* pass = dynamic_cast<const VplSamplePass*>(renderer.findPass("vpl_sample"));
+    ASSERT_NE(pass, nullptr);
+    for (int layer = 0; layer < sources; ++layer) {
+      const std::vector<float> gpu = pass->bounceFlux().readFloats(layer);
+      double sum = 0.0;
+      for (size_t i = 0; i < gpu.size(); i += 4) sum += double(gpu[i] + gpu[i + 1] + gpu[i + 2]);
+      flux[visibility].push_back(sum);
+    }
+    if (visibility != "micro") continue;
+    const Settings& s = renderer.settings();
+    const std::vector<int> counts = manylight::vplCountsPerBounce(count, 2);
+    std::vector<gpu::VplGpu> vpls(static_cast<size_t>(count));
+    renderer.resources().getBuffer("vpl_sample.vpls").read(0, vpls.size() * sizeof(gpu::VplGpu), vpls.data());
+    const PointHierarchy h = PointHierarchy::build(TriangleSoup::fromScene(scene),
+                                                   float(s.getFloat("micro.leaf_size")) * diameter, 64);
+    const float offset = manylight::bounceRandom(uint32_t(s.getInt("vpl_sample.seed")), 2).sourceOffset;
+    for (int layer = 0; layer < sources; ++layer) {
+      const gpu::VplGpu& vpl = vpls[size_t(manylight::bounceSourceIndex(layer, sources, counts[0], offset))];
+      const micro::Frame f = micro::frameOf(glm::vec3(vpl.normal));
+      const float scale = float(counts[0]) / float(sources);
+      for (int y = 0; y < res; ++y)
+        for (int x = 0; x < res; ++x) {
+          const glm::vec2 uv = (glm::vec2(x, y) + 0.5f) / float(res) * 2.0f - 1.0f;
+          if (glm::dot(uv, uv) >= 1.0f) continue;
+          const glm::vec3 local = micro::fromParaboloid(uv);
+          const glm::vec3 dir = glm::normalize(f.t * local.x + f.b * local.y + f.n * local.z);
+          const float q = 1.0f + glm::dot(uv, uv);
+          const double omega = 4.0 / (q * q) * 4.0 / double(res * res);
+          const glm::vec3 phi = glm::vec3(vpl.flux) * float(scale * local.z / 3.14159265 * omega);
+          const auto [d, leaf] = rayCastHierarchy(h, glm::vec3(vpl.positionBounce), dir);
+          if (d < 0.0f) {
+            voidFlux[size_t(layer)] += double(phi.x + phi.y + phi.z);
+            continue;
+          }
+          const glm::vec3 a = triangleAlbedo[h.sources()[h.nodes()[leaf].leafIndex].triangle];
+          truth[size_t(layer)] += double(glm::dot(a, phi));
+        }
+    }
+  }
+  double te = 0.0, tm = 0.0, tt = 0.0;
+  for (int layer = 0; layer < sources; ++layer) {
+    std::printf("%s source %d: triangle maps %.5f, micro %.5f, ray cast %.5f W (%.5f W through to nothing)\n",
+                name.c_str(), layer, flux["exact"][size_t(layer)], flux["micro"][size_t(layer)], truth[size_t(layer)],
+                voidFlux[size_t(layer)]);
+    te += flux["exact"][size_t(layer)];
+    tm += flux["micro"][size_t(layer)];
+    tt += truth[size_t(layer)];
+  }
+  std::printf("%s: over the ray cast, triangle maps %.4f, micro-rendered %.4f\n", name.c_str(), te / tt, tm / tt);
+  EXPECT_NEAR(te / tt, 1.0, 0.02);
+  EXPECT_NEAR(tm / tt, 1.0, 0.02);
 }
 
 }  // namespace

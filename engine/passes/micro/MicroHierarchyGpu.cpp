@@ -10,6 +10,13 @@ namespace ml {
 
 static_assert(sizeof(MicroNode) == sizeof(gpu::MicroNodeGpu), "MicroNode is uploaded as MicroNodeGpu");
 
+std::vector<glm::vec3> sceneTriangleAlbedo(const Scene& scene) {
+  std::vector<glm::vec3> albedo;
+  for (const Mesh& mesh : scene.meshes)
+    albedo.insert(albedo.end(), mesh.indices.size() / 3, scene.materials[size_t(mesh.material)].albedo);
+  return albedo;
+}
+
 bool MicroHierarchyGpu::ensure(const Scene& scene, float leafSize, int roots, const std::string& who) {
   if (mScene == &scene && leafSize == mLeafSize && roots == mRoots) return false;
   mScene = &scene;
@@ -19,18 +26,13 @@ bool MicroHierarchyGpu::ensure(const Scene& scene, float leafSize, int roots, co
   if (mHierarchy.leafSize() > leafSize * 1.001f)
     logInfo(who + ": " + std::to_string(mHierarchy.leafCount()) + " leaves; leaf size grown to " +
             std::to_string(mHierarchy.leafSize()) + " m to fit");
-  // Per triangle of TriangleSoup::fromScene (meshes in order): its material's albedo (textures not averaged).
-  mTriangleAlbedo.clear();
-  for (const Mesh& mesh : scene.meshes) {
-    const glm::vec3 albedo = scene.materials[size_t(mesh.material)].albedo;
-    mTriangleAlbedo.insert(mTriangleAlbedo.end(), mesh.indices.size() / 3, albedo);
-  }
+  mTriangleAlbedo = sceneTriangleAlbedo(scene);
   upload();
   return true;
 }
 
 void MicroHierarchyGpu::upload() {
-  mAlbedoCurrent = false;
+  mBounceCurrent = false;
   const std::vector<MicroNode>& nodes = mHierarchy.nodes();
   if (nodes.empty()) {
     const MicroNode none{};
@@ -53,7 +55,7 @@ void MicroHierarchyGpu::refit(const TriangleSoup& moved) {
   mHierarchy.refit(moved);
   mNodes.update(0, mHierarchy.nodes().size() * sizeof(MicroNode), mHierarchy.nodes().data());
   mTriangles.update(0, mHierarchy.triangles().size() * sizeof(glm::vec4), mHierarchy.triangles().data());
-  mAlbedoCurrent = false;
+  mBounceCurrent = false;
 }
 
 void MicroHierarchyGpu::bind() const {
@@ -62,20 +64,36 @@ void MicroHierarchyGpu::bind() const {
   mTriangles.bindStorage(ML_BINDING_MICRO_TRIANGLES);
 }
 
-void MicroHierarchyGpu::bindAlbedo(unsigned binding) {
-  if (!mAlbedoCurrent) {
-    const std::vector<glm::vec3> means = mHierarchy.nodeMeans(mTriangleAlbedo);
-    std::vector<glm::uvec2> packed(std::max<size_t>(means.size(), 1), glm::uvec2(0u));
-    for (size_t i = 0; i < means.size(); ++i)
-      packed[i] = glm::uvec2(glm::packHalf2x16(glm::vec2(means[i].r, means[i].g)),
-                             glm::packHalf2x16(glm::vec2(means[i].b, 0.0f)));
-    if (mAlbedo.size() == packed.size() * sizeof(glm::uvec2))
-      mAlbedo.update(0, mAlbedo.size(), packed.data());
-    else
-      mAlbedo = gl::Buffer(packed.size() * sizeof(glm::uvec2), packed.data(), "micro node albedo");
-    mAlbedoCurrent = true;
+std::vector<glm::uvec4> packBounceNodes(const PointHierarchy& h, const std::vector<glm::vec3>& triangleAlbedo) {
+  const std::vector<glm::vec3> means = h.nodeMeans(triangleAlbedo);
+  const std::vector<MicroNodeRect> rects = h.nodeRects();
+  std::vector<glm::uvec4> packed(std::max<size_t>(means.size(), 1), glm::uvec4(0u));
+  // Half precision keeps 11 bits: a margin of 2^-9 (and a little for the tangent's own rounding) keeps every leaf in.
+  auto up = [](float e, float r) { return e * (1.0f + 1.0f / 512.0f) + 1e-3f * r; };
+  for (size_t i = 0; i < means.size(); ++i) {
+    const float r = h.nodes()[i].radius;
+    packed[i] = glm::uvec4(glm::packHalf2x16(glm::vec2(means[i].r, means[i].g)),
+                           glm::packHalf2x16(glm::vec2(means[i].b, 0.0f)), packOctahedral(rects[i].tangent),
+                           glm::packHalf2x16(glm::vec2(up(rects[i].halfU, r), up(rects[i].halfV, r))));
   }
-  mAlbedo.bindStorage(binding);
+  return packed;
+}
+
+const std::vector<glm::uvec4>& MicroHierarchyGpu::bounceNodes() {
+  if (!mBounceCurrent) {
+    mBouncePacked = packBounceNodes(mHierarchy, mTriangleAlbedo);
+    if (mBounceNodes.size() == mBouncePacked.size() * sizeof(glm::uvec4))
+      mBounceNodes.update(0, mBounceNodes.size(), mBouncePacked.data());
+    else
+      mBounceNodes = gl::Buffer(mBouncePacked.size() * sizeof(glm::uvec4), mBouncePacked.data(), "micro bounce nodes");
+    mBounceCurrent = true;
+  }
+  return mBouncePacked;
+}
+
+void MicroHierarchyGpu::bindBounceNodes() {
+  bounceNodes();
+  mBounceNodes.bindStorage(ML_BINDING_MICRO_BOUNCE_NODES);
 }
 
 }  // namespace ml

@@ -1,8 +1,9 @@
 #pragma once
 // The point hierarchy of micro-rendering (PointHierarchy) on the GPU, as common/micro_traverse.glsl reads it: nodes,
-// subtree roots and leaf sub-triangles, and, for micro-rendered RSMs, each node's albedo (the area-weighted mean of
-// its surfaces' material albedo, two packHalf2x16 words: rg, b). Used by the micro pass (shadow maps) and by
-// vpl_sample (bounce_visibility = micro); each keeps its own.
+// subtree roots and leaf sub-triangles, and, for micro-rendered RSMs, per node (shared/Micro.h):
+// its albedo (the area-weighted mean of its surfaces' material albedo) and the rectangle in its plane that holds its
+// surfaces (PointHierarchy::nodeRects). Used by the micro pass (shadow maps) and by vpl_sample
+// (bounce_visibility = micro); each keeps its own.
 #include <string>
 #include <vector>
 
@@ -11,6 +12,13 @@
 #include "scene/Scene.h"
 
 namespace ml {
+
+// Per triangle of TriangleSoup::fromScene (meshes in order): its material's albedo (textures not averaged).
+std::vector<glm::vec3> sceneTriangleAlbedo(const Scene& scene);
+
+// Per node: x = packHalf2x16(albedo r, g), y = packHalf2x16(albedo b, 0), z = packOctahedral(rectangle tangent),
+// w = packHalf2x16(half-extents), rounded up so that the rectangle still holds every leaf.
+std::vector<glm::uvec4> packBounceNodes(const PointHierarchy& h, const std::vector<glm::vec3>& triangleAlbedo);
 
 class MicroHierarchyGpu {
  public:
@@ -21,10 +29,11 @@ class MicroHierarchyGpu {
   void refit(const TriangleSoup& moved);
   // Nodes, frontier and triangles at ML_BINDING_MICRO_NODES / _FRONTIER / _TRIANGLES.
   void bind() const;
-  // The nodes' albedo at `binding` (built on first use, after each build and refit).
-  void bindAlbedo(unsigned binding);
-  // Forget the hierarchy (the scene's objects changed so ensure() rebuilds).
-  void invalidate() { mScene = nullptr; }
+  // The nodes' albedo and rectangles at ML_BINDING_MICRO_BOUNCE_NODES (built on first use, after each build and
+  // refit).
+  void bindBounceNodes();
+  // What bindBounceNodes uploads: packBounceNodes of the hierarchy.
+  const std::vector<glm::uvec4>& bounceNodes();
 
   const PointHierarchy& hierarchy() const { return mHierarchy; }
   bool built() const { return mScene != nullptr; }
@@ -33,9 +42,10 @@ class MicroHierarchyGpu {
  private:
   void upload();
   PointHierarchy mHierarchy;
-  gl::Buffer mNodes, mFrontier, mTriangles, mAlbedo;
+  gl::Buffer mNodes, mFrontier, mTriangles, mBounceNodes;
+  std::vector<glm::uvec4> mBouncePacked;
   std::vector<glm::vec3> mTriangleAlbedo;  // per triangle of the soup
-  bool mAlbedoCurrent = false;
+  bool mBounceCurrent = false;
   const Scene* mScene = nullptr;
   float mLeafSize = -1.0f;
   int mRoots = 0;

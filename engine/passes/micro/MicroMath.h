@@ -14,6 +14,8 @@
 #include <functional>
 #include <vector>
 
+#include <glm/gtc/packing.hpp>
+
 #include "passes/ism/IsmMath.h"
 #include "passes/micro/PointHierarchy.h"
 #include "shared/Ism.h"
@@ -69,8 +71,11 @@ struct TraversalStats {
 
 // One VPL (at y, unit normal n) into a tile×tile depth image (row-major, row 0 = texel y 0), initialised to
 // ML_ISM_EMPTY_DEPTH by the caller. cut: the largest projected node size splatted as a point (texels).
+// bounceNodes (shared/Micro.h, packBounceNodes; one per node): flat nodes splatted as their rectangles, as the
+// micro-rendered RSMs do (ML_MICRO_NODE_RECTS); null: as their discs, as the micro pass.
 inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec3& n, int tile, float far, float cut,
-                     std::vector<float>& depth, TraversalStats* stats = nullptr) {
+                     std::vector<float>& depth, TraversalStats* stats = nullptr,
+                     const glm::uvec4* bounceNodes = nullptr) {
   const Frame f = frameOf(n);
   const std::vector<MicroNode>& nodes = h.nodes();
   uint32_t current = 0;
@@ -137,6 +142,13 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
     } else {
       nl = f.local(unpackOctahedral(node.normal));
     }
+    glm::vec3 ru(0.0f), rv(0.0f);
+    glm::vec2 halfExtent(0.0f);
+    if (bounceNodes) {
+      ru = f.local(unpackOctahedral(bounceNodes[current].z));
+      rv = glm::cross(nl, ru);
+      halfExtent = glm::unpackHalf2x16(bounceNodes[current].w);
+    }
     const bool flat = node.thickness <= float(ML_MICRO_FLAT) * r;
     for (int qy = lo.y; qy <= hi.y; ++qy)
       for (int qx = lo.x; qx <= hi.x; ++qx) {
@@ -153,8 +165,21 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
           if (std::abs(denom) > 1e-6f) {
             t = glm::dot(c, nl) / denom;
             const glm::vec3 p = dir * t - c;
-            if (glm::dot(p, p) > r * r) t = -1.0f;
+            if (bounceNodes ? std::abs(glm::dot(p, ru)) > halfExtent.x || std::abs(glm::dot(p, rv)) > halfExtent.y
+                            : glm::dot(p, p) > r * r)
+              t = -1.0f;
           }
+        } else if (bounceNodes) {
+          // The box that holds the node's surfaces (its rectangle, and its slab along the normal): where the ray
+          // enters it.
+          const glm::vec3 o(-glm::dot(c, ru), -glm::dot(c, rv), -glm::dot(c, nl));
+          const glm::vec3 d(glm::dot(dir, ru), glm::dot(dir, rv), glm::dot(dir, nl));
+          const glm::vec3 e(halfExtent, node.thickness);
+          const glm::vec3 inv = 1.0f / d;
+          const glm::vec3 t0 = (-e - o) * inv, t1 = (e - o) * inv;
+          const glm::vec3 lo3 = glm::min(t0, t1), hi3 = glm::max(t0, t1);
+          const float enter = std::max(std::max(lo3.x, lo3.y), lo3.z), leave = std::min(std::min(hi3.x, hi3.y), hi3.z);
+          if (enter <= leave && enter > 0.0f) t = enter;
         } else {
           // The sphere, at the ray's closest approach to its centre.
           const float along = glm::dot(c, dir);

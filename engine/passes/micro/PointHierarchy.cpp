@@ -266,6 +266,48 @@ std::vector<glm::vec3> PointHierarchy::nodeMeans(const std::vector<glm::vec3>& p
   return means;
 }
 
+std::vector<MicroNodeRect> PointHierarchy::nodeRects() const {
+  std::vector<MicroNodeRect> rects(mNodes.size());
+  for (size_t i = 0; i < mNodes.size(); ++i) {
+    const MicroNode& node = mNodes[i];
+    const glm::vec3 n = unpackOctahedral(node.normal);
+    // Candidate tangents: the edges of the subtree's first leaf (depth first: the next nodes down to a leaf),
+    // projected into the node's plane; the one giving the smallest rectangle is kept (a quad's sub-triangles have
+    // two edges along its sides).
+    size_t first = i;
+    while (!mNodes[first].leaf(uint32_t(first))) ++first;
+    const glm::vec4* tri = &mTriangles[3 * size_t(mNodes[first].leafIndex)];
+    bool found = false;
+    for (int k = 0; k < 4; ++k) {
+      glm::vec3 t;
+      if (k < 3) {
+        const glm::vec3 e = glm::vec3(tri[(k + 1) % 3]) - glm::vec3(tri[k]);
+        t = e - n * glm::dot(e, n);
+      } else {
+        if (found) break;
+        // Any direction in the plane.
+        t = std::abs(n.x) < 0.9f ? glm::cross(n, glm::vec3(1.0f, 0.0f, 0.0f)) : glm::cross(n, glm::vec3(0.0f, 1.0f, 0.0f));
+      }
+      if (!(glm::dot(t, t) > 1e-24f) || !std::isfinite(glm::dot(t, t))) continue;
+      t = glm::normalize(t);
+      const glm::vec3 b = glm::cross(n, t);
+      MicroNodeRect r;
+      r.tangent = t;
+      for (size_t j = i; j < node.skip; ++j) {
+        if (!mNodes[j].leaf(uint32_t(j))) continue;
+        for (int c = 0; c < 3; ++c) {
+          const glm::vec3 d = glm::vec3(mTriangles[3 * size_t(mNodes[j].leafIndex) + size_t(c)]) - node.center;
+          r.halfU = std::max(r.halfU, std::abs(glm::dot(d, t)));
+          r.halfV = std::max(r.halfV, std::abs(glm::dot(d, b)));
+        }
+      }
+      if (!found || r.halfU * r.halfV < rects[i].halfU * rects[i].halfV) rects[i] = r;
+      found = true;
+    }
+  }
+  return rects;
+}
+
 void PointHierarchy::refit(const TriangleSoup& moved) {
   for (size_t k = 0; k < mSources.size(); ++k) {
     const uint32_t index = mLeafNode[k];

@@ -35,6 +35,15 @@ struct MicroNode {
 uint32_t packOctahedral(const glm::vec3& n);
 glm::vec3 unpackOctahedral(uint32_t bits);
 
+// The rectangle in a node's plane that holds its surfaces: unit tangent t ⊥ the node's (unpacked) normal n, and
+// half-extents along t and n × t; every leaf corner x has |(x − centre)·t| <= halfU and |(x − centre)·(n × t)| <= halfV.
+// A flat node's surfaces lie in this rectangle (within the slab), which is tighter than its sphere's disc where the
+// surfaces end (a wall's edge).
+struct MicroNodeRect {
+  glm::vec3 tangent{1.0f, 0.0f, 0.0f};
+  float halfU = 0.0f, halfV = 0.0f;
+};
+
 // Where a leaf came from: triangle and its sub-triangle's corners as barycentric (u, v) of the triangle.
 struct MicroLeafSource {
   uint32_t triangle = 0;
@@ -62,6 +71,9 @@ class PointHierarchy {
   // Per node, the area-weighted mean over its leaves of a value given per triangle of the soup (a leaf: its
   // triangle's value); zero for a node of zero area. E.g. the albedo a micro-rendered RSM gives a cut node.
   std::vector<glm::vec3> nodeMeans(const std::vector<glm::vec3>& perTriangle) const;
+  // Per node, its rectangle (MicroNodeRect): the tangent along the longest edge of its first leaf (projected into the
+  // node's plane), the extents over every leaf corner of its subtree.
+  std::vector<MicroNodeRect> nodeRects() const;
   float leafSize() const { return mLeafSize; }  // as used (≥ the one asked)
 
  private:

@@ -338,6 +338,7 @@ void VplSamplePass::microBounceRsm(int sources, int previousFirst, int previousC
   c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
   mShares.bindStorage(ML_BINDING_VPL_SHARES);
   mMicro.bind();
+  mMicro.bindBounceNodes();
   mMicroDepth.bindStorage(ML_BINDING_ISM_DEPTH_BITS);
   mMicroNodes.bindStorage(ML_BINDING_BOUNCE_MICRO_NODES);
   const int roots = mMicro.roots();
@@ -364,7 +365,6 @@ void VplSamplePass::microBounceRsm(int sources, int previousFirst, int previousC
       gl::memoryBarrierAll();
     }
   }
-  mMicro.bindAlbedo(ML_BINDING_MICRO_ALBEDO);
   mBounceMicroResolve.use();
   bindBounceTransmittance(c, mBounceMicroResolve);
   mBounceMicroResolve.set("uResolution", resolution);

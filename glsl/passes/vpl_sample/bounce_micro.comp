@@ -5,6 +5,9 @@
 // same cut again and, where a splat is that nearest distance, keeps the smallest node index (atomicMin: the same
 // winner whatever the order), so bounce_micro.frag knows which node each texel sees. CPU twin:
 // engine/passes/micro/MicroMath.h (splatVpl with onWrite).
+// Flat nodes are splatted as the rectangles that hold their surfaces: a disc overhangs where a surface ends (the
+// box's open front), and in an RSM that overhang reflects light nothing reflects.
+#define ML_MICRO_NODE_RECTS
 #include "common/micro_traverse.glsl"
 #include "common/vpls.glsl"
 #include "passes/vpl_sample/source.glsl"

@@ -14,7 +14,7 @@
 
 layout(std430, binding = ML_BINDING_ISM_DEPTH_BITS) buffer BounceDepthBits { uint uDepthBits[]; };
 layout(std430, binding = ML_BINDING_BOUNCE_MICRO_NODES) buffer BounceNodes { uint uNodeOf[]; };
-layout(std430, binding = ML_BINDING_MICRO_ALBEDO) readonly buffer MicroAlbedo { uvec2 uAlbedo[]; };
+layout(std430, binding = ML_BINDING_MICRO_BOUNCE_NODES) readonly buffer MicroBounceNodes { uvec4 uBounceNodes[]; };
 
 uniform int uResolution;  // texels a side
 uniform int uLayer;       // the source's layer
@@ -41,7 +41,7 @@ void main() {
   vec3 p = origin + (depth * uFar) * dir;
   vec3 sn = unpackOctahedral(uNodes[node].links.y);
   if (dot(sn, origin - p) < 0.0) sn = -sn;
-  uvec2 halves = uAlbedo[node];
+  uvec4 halves = uBounceNodes[node];
   vec3 albedo = vec3(unpackHalf2x16(halves.x), unpackHalf2x16(halves.y).x);
   float texelArea = 4.0 / float(uResolution * uResolution);
   float omega = paraboloidSolidAngleDensity(uv) * texelArea;
