@@ -72,8 +72,9 @@ BOUNCE_CONFIGS = [
     ("micro", {"vpl_sample.bounce_visibility": "micro"}),
     ("micro_cut1.5", {"vpl_sample.bounce_visibility": "micro", "vpl_sample.bounce_cut": 1.5}),
 ]
-FULL = {"size": (64, 64), "counts": {"cornell_spot": 1024, "cornell_dense": 256}, "warmup": 1, "frames": 2}
-QUICK = {"size": (16, 16), "counts": {"cornell_spot": 32, "cornell_dense": 8}, "warmup": 0, "frames": 1}
+FULL = {"size": (64, 64), "counts": {"cornell_spot": 1024, "cornell_dense": 256}, "warmup": 1, "frames": 2,
+        "seeds": (1, 2, 3)}
+QUICK = {"size": (16, 16), "counts": {"cornell_spot": 32, "cornell_dense": 8}, "warmup": 0, "frames": 1, "seeds": (1,)}
 # Agreement runs of the GPU tests' sweep: (scene, VPLs, label, sweep items).
 AGREEMENT = [
     ("cornell_spot.json", 256, "ism", "ism.pull_push=true"),
@@ -139,32 +140,39 @@ def luminance(rgb) -> float:
 
 
 def bounce_maps(a, cfg, work: Path, keep: Path) -> list[dict]:
-    """One capture per scene, 4 bounces: the further-bounce RSMs from triangles, points and the point hierarchy."""
+    """One capture per scene, 4 bounces: the further-bounce RSMs from triangles, points and the point hierarchy, for
+    each of cfg["seeds"] (bounces 3 and 4 start from VPLs each kind of map placed differently, so one seed is noisy)."""
     rows = []
+    seeds = cfg["seeds"]
     for scene_name, scene in SCENES.items():
         count = cfg["counts"][scene_name]
         settings = {"render.size": list(cfg["size"]), "vpl_sample.bounces": 4, "vpl_gather.bound": 4,
                     "vpl_gather.visibility": "ism", "light_shadow.resolution": 512, "vpl_sample.count": count}
-        dense = scene_name == "cornell_dense"  # one warm-up frame even there: the hierarchy is built in it
+        # Priming frames (not reported) compile the programs and build the micro hierarchy and its node data, so
+        # the timed frames need no warm-up (the dense scene's triangle maps take ~15 s a frame).
+        frames = [{"name": f"prime_{n}", "settings": dict(s, **{"vpl_sample.count": 8})} for n, s in BOUNCE_CONFIGS]
+        frames += [{"name": f"{n}_s{seed}", "settings": dict(s, **{"vpl_sample.seed": seed})}
+                   for seed in seeds for n, s in BOUNCE_CONFIGS]
         script = {"version": 1, "scene": str(scene), "settings": settings, "outputs": ["exr"],
-                  "layers": ["combined", "indirect"],
-                  "timing": {"warmup": cfg["warmup"], "frames": 1 if dense else cfg["frames"]},
-                  "frames": [{"name": n, "settings": s} for n, s in BOUNCE_CONFIGS]}
+                  "layers": ["combined", "indirect"], "timing": {"warmup": 0, "frames": 1}, "frames": frames}
         summary, folder = run_capture(a.exe, script, f"{scene_name}_{count}_bounces", work, keep)
-        frames = {f["name"]: f for f in summary["frames"]}
-        ref = frames["exact"]
+        got = {f["name"]: f for f in summary["frames"]}
 
-        def later_flux(frame):
-            return sum(luminance(f) for f in frame.get("vpl_flux", [])[1:])
+        def flux(frame, bounces):
+            return sum(luminance(f) for f in frame.get("vpl_flux", [])[bounces])
         for n, _ in BOUNCE_CONFIGS:
-            f = frames[n]
-            ms = f["gpu_ms"]["vpl_sample"]
-            row = {"scene": scene_name, "vpls": count, "config": n, "sample_ms": ms,
-                   "exact_over": ref["gpu_ms"]["vpl_sample"] / ms,
-                   "flux_ratio": later_flux(f) / max(later_flux(ref), 1e-30)}
+            fs = [got[f"{n}_s{seed}"] for seed in seeds]
+            refs = [got[f"exact_s{seed}"] for seed in seeds]
+            ms = float(np.median([f["gpu_ms"]["vpl_sample"] for f in fs]))
+            ref_ms = float(np.median([f["gpu_ms"]["vpl_sample"] for f in refs]))
+            row = {"scene": scene_name, "vpls": count, "config": n, "sample_ms": ms, "exact_over": ref_ms / ms,
+                   "flux_ratio": sum(flux(f, slice(1, None)) for f in fs) /
+                   max(sum(flux(f, slice(1, None)) for f in refs), 1e-30),
+                   "flux2_ratio": sum(flux(f, slice(1, 2)) for f in fs) / max(sum(flux(f, slice(1, 2)) for f in refs), 1e-30)}
             if n != "exact":
-                e = errors(folder, f, folder, ref)
-                row.update(relmse=e["relmse"], energy_ratio=e["energy_ratio"])
+                e = [errors(folder, f, folder, r) for f, r in zip(fs, refs)]
+                row.update(relmse=float(np.mean([x["relmse"] for x in e])),
+                           energy_ratio=float(np.mean([x["energy_ratio"] for x in e])))
             rows.append(row)
             print(f"  {scene_name} {count} bounce RSMs {n}: {ms:.1f} ms", file=sys.stderr)
         shutil.rmtree(folder)
@@ -229,13 +237,16 @@ def build(a, cfg, result: Path):
     md.append(markdown_table(["scene", "VPLs", "config", "maps ms", "× ISM", "exact ÷", "relMSE", "FLIP indirect",
                               "energy"], body))
     md.append("\n## Further-bounce RSMs (vpl_sample.bounce_visibility), 4 bounces\n")
-    md.append("vpl_sample ms: median GPU ms of vpl_sample (the further-bounce RSMs and the sampling); tri ÷ = the "
-              "triangle maps' time over its; flux 2–4: what the VPLs of bounces 2 to 4 carry over the triangle maps' "
-              "(luminance); relMSE and energy of `indirect` against the triangle maps' frame.\n")
-    md.append(markdown_table(["scene", "VPLs", "bounce RSMs", "vpl_sample ms", "tri ÷", "flux 2–4", "relMSE", "energy"],
+    md.append(f"Seeds {', '.join(str(x) for x in cfg['seeds'])} (vpl_sample.seed), one frame each. vpl_sample ms: "
+              "median GPU ms of vpl_sample (the further-bounce RSMs and the sampling); tri ÷ = the triangle maps' "
+              "time over its; flux 2 and flux 2–4: what the VPLs of bounce 2 (whose sources are the same VPLs for "
+              "every kind of map) and of bounces 2 to 4 carry, summed over the seeds, over the triangle maps' "
+              "(luminance); relMSE and energy of `indirect` against the triangle maps' frame, mean over the seeds.\n")
+    md.append(markdown_table(["scene", "VPLs", "bounce RSMs", "vpl_sample ms", "tri ÷", "flux 2", "flux 2–4", "relMSE",
+                              "energy"],
                              [[r["scene"], r["vpls"], r["config"], f"{r['sample_ms']:.1f}", fmt(r["exact_over"]),
-                               fmt(r["flux_ratio"], 4), fmt(r.get("relmse")), fmt(r.get("energy_ratio"), 4)]
-                              for r in bounce_rows]))
+                               fmt(r["flux2_ratio"], 4), fmt(r["flux_ratio"], 4), fmt(r.get("relmse")),
+                               fmt(r.get("energy_ratio"), 4)] for r in bounce_rows]))
     if agree:
         md.append("\n## Agreement with exact visibility per lookup (V ≥ 0.5 on both sides or on neither)\n")
         md.append("32×32 pixels × 256 VPLs (cornell_spot), × 64 VPLs (cornell_dense); exact maps of 32² a face "

@@ -37,8 +37,15 @@ float microRayTriangle(vec3 dir, vec3 a, vec3 b, vec3 c) {
 
 // Every texel near the node's centre whose centre ray hits it: a leaf's sub-triangle, a flat node's disc, a thicker
 // node's sphere (at the ray's closest approach to its centre).
+// ManyLightMath.h's pcgHash.
+uint microHash(uint v) {
+  uint state = v * 747796405u + 2891336453u;
+  uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+  return (word >> 22u) ^ word;
+}
+
 void microSplatNode(uint index, vec3 c, float dist, MicroNodeGpu node, bool leaf, vec3 y, vec3 t, vec3 b, vec3 n,
-                    int tile, float far) {
+                    int tile, float far, uint salt) {
   float r = node.sphere.w;
   vec2 uvc = paraboloidFromDirection(c / dist);
   vec2 fc = (uvc * 0.5 + 0.5) * float(tile);  // the centre in texels
@@ -61,6 +68,17 @@ void microSplatNode(uint index, vec3 c, float dist, MicroNodeGpu node, bool leaf
   vec3 ru = toFrame(unpackOctahedral(extra.z), t, b, n);
   vec3 rv = cross(nl, ru);
   vec2 halfExtent = unpackHalf2x16(extra.w);
+  // A thick node's box: axis extra.z, tangent rotated by (extra.x >> 25) · π/128 (PointHierarchy.h, boxFrame).
+  vec3 bw = vec3(0.0), bu = vec3(0.0), bv = vec3(0.0);
+  if (!leaf && uintBitsToFloat(node.links.z) > float(ML_MICRO_FLAT) * r) {
+    vec3 axis = unpackOctahedral(extra.z), t0, b0;
+    orthonormalFrame(axis, t0, b0);
+    float theta = float(extra.x >> 25) * (3.14159265 / 128.0);
+    vec3 tangent = cos(theta) * t0 + sin(theta) * b0;
+    bw = toFrame(axis, t, b, n);
+    bu = toFrame(tangent, t, b, n);
+    bv = toFrame(cross(axis, tangent), t, b, n);
+  }
 #endif
   bool isFlat = uintBitsToFloat(node.links.z) <= float(ML_MICRO_FLAT) * r;
   for (int qy = lo.y; qy <= hi.y; ++qy)
@@ -86,16 +104,25 @@ void microSplatNode(uint index, vec3 c, float dist, MicroNodeGpu node, bool leaf
         }
       } else {
 #ifdef ML_MICRO_NODE_RECTS
-        // The box that holds the node's surfaces (its rectangle, and its slab along the normal): where the ray
-        // enters it.
-        vec3 o = vec3(-dot(c, ru), -dot(c, rv), -dot(c, nl));  // the VPL in the box's frame
-        vec3 d = vec3(dot(dir, ru), dot(dir, rv), dot(dir, nl));
-        vec3 e = vec3(halfExtent, uintBitsToFloat(node.links.z));
-        vec3 inv = 1.0 / d;
-        vec3 t0 = (-e - o) * inv, t1 = (e - o) * inv;
-        vec3 lo3 = min(t0, t1), hi3 = max(t0, t1);
-        float enter = max(max(lo3.x, lo3.y), lo3.z), leave = min(min(hi3.x, hi3.y), hi3.z);
-        if (enter <= leave && enter > 0.0) h = enter;
+        if ((extra.x & (1u << 24)) != 0u) {
+          // The box that holds the node's surfaces (its rectangle, and their slab along the normal): where the ray
+          // enters it.
+          vec3 o = vec3(-dot(c, bu), -dot(c, bv), -dot(c, bw));  // the VPL in the box's frame
+          vec3 d = vec3(dot(dir, bu), dot(dir, bv), dot(dir, bw));
+          vec3 e = vec3(halfExtent, unpackHalf2x16(extra.y).x);
+          vec3 inv = 1.0 / d;
+          vec3 t0 = (-e - o) * inv, t1 = (e - o) * inv;
+          vec3 lo3 = min(t0, t1), hi3 = max(t0, t1);
+          float enter = max(max(lo3.x, lo3.y), lo3.z), leave = min(min(hi3.x, hi3.y), hi3.z);
+          if (enter <= leave && enter > 0.0) h = enter;
+        } else {
+          float along = dot(c, dir);
+          if (dot(c, c) - along * along <= r * r) h = along;
+        }
+        // Kept with the probability that a ray through the shape meets the node's surfaces.
+        if (h > 0.0 && float(microHash(index ^ microHash(uint(q.x) + microHash(uint(q.y) + salt))) >> 8) *
+                               (1.0 / 16777216.0) >= unpackHalf2x16(extra.y).y)
+          h = -1.0;
 #else
         float along = dot(c, dir);
         if (dot(c, c) - along * along <= r * r) h = along;
@@ -105,7 +132,8 @@ void microSplatNode(uint index, vec3 c, float dist, MicroNodeGpu node, bool leaf
     }
 }
 
-void microTraverse(uint root, vec3 y, vec3 n, int tile, float far, float cut) {
+// salt: decorrelates the coverage test (ML_MICRO_NODE_RECTS) between maps.
+void microTraverse(uint root, vec3 y, vec3 n, int tile, float far, float cut, uint salt) {
   vec3 t, b;
   orthonormalFrame(n, t, b);
   uint i = root;
@@ -129,6 +157,6 @@ void microTraverse(uint root, vec3 y, vec3 n, int tile, float far, float cut) {
     }
     uint index = i;
     i = skip;
-    if (c.z > ML_MICRO_MIN_ELEVATION * dist && dist > 0.0) microSplatNode(index, c, dist, node, leaf, y, t, b, n, tile, far);
+    if (c.z > ML_MICRO_MIN_ELEVATION * dist && dist > 0.0) microSplatNode(index, c, dist, node, leaf, y, t, b, n, tile, far, salt);
   }
 }

@@ -31,9 +31,12 @@
 #define ML_MICRO_MIN_ELEVATION 0.002
 
 // What micro-rendered RSMs (vpl_sample.bounce_visibility = micro) read per node, in a buffer of uvec4 at
-// ML_BINDING_MICRO_BOUNCE_NODES (engine/passes/micro/MicroHierarchyGpu.h, packBounceNodes): x = packHalf2x16(albedo
-// r, g), y = packHalf2x16(albedo b, 0), z = the rectangle's tangent (octahedral), w = packHalf2x16(its half-extents
-// along the tangent and along normal × tangent). A flat node is splatted as that rectangle, not its sphere's disc.
+// ML_BINDING_MICRO_BOUNCE_NODES (engine/passes/micro/MicroHierarchyGpu.h, packBounceNodes): x = packUnorm4x8(albedo
+// rgb, 0) | (1: splat a thick node as its box, 0: as its sphere) << 24; y = packHalf2x16(the box's half-extent along
+// the normal, coverage); z = the rectangle's tangent (octahedral); w = packHalf2x16(its half-extents along the tangent
+// and along normal × tangent). A flat node is splatted as that rectangle, not its sphere's disc; a thick one as its
+// box or its sphere, each texel kept only while a hash of (node, texel, salt) in [0, 1) is below its coverage (the
+// fraction of rays through the shape that meet its surfaces): stochastic transparency for clusters with gaps.
 
 ML_GPU_BEGIN
 struct MicroNodeGpu {

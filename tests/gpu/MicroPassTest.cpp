@@ -95,7 +95,8 @@ TEST_F(MicroPassGpu, BounceRsmMatchesTheCpuTraversal) {
   long same = 0, covered = 0, total = 0;
   double gpuFlux = 0.0, cpuFlux = 0.0;
   for (int layer = 0; layer < sources; ++layer) {
-    const gpu::VplGpu& vpl = vpls[size_t(manylight::bounceSourceIndex(layer, sources, counts[0], offset))];
+    const int source = manylight::bounceSourceIndex(layer, sources, counts[0], offset);
+    const gpu::VplGpu& vpl = vpls[size_t(source)];
     ASSERT_EQ(int(vpl.positionBounce.w), 1);
     std::vector<float> depth(size_t(res) * res, float(ML_ISM_EMPTY_DEPTH));
     std::vector<uint32_t> node(size_t(res) * res, ML_MICRO_INNER);
@@ -109,7 +110,7 @@ TEST_F(MicroPassGpu, BounceRsmMatchesTheCpuTraversal) {
     };
     std::vector<float> unused(size_t(res) * res, float(ML_ISM_EMPTY_DEPTH));
     micro::splatVpl(h, glm::vec3(vpl.positionBounce), glm::vec3(vpl.normal), res, diameter,
-                    float(s.getFloat("vpl_sample.bounce_cut")), unused, &stats, bounceNodes.data());
+                    float(s.getFloat("vpl_sample.bounce_cut")), unused, &stats, bounceNodes.data(), uint32_t(source));
     const std::vector<float> gpu = pass->bounceFlux().readFloats(layer);
     const float scale = float(counts[0]) / float(sources);
     for (int y = 0; y < res; ++y)
@@ -120,9 +121,7 @@ TEST_F(MicroPassGpu, BounceRsmMatchesTheCpuTraversal) {
           const glm::vec2 uv = (glm::vec2(x, y) + 0.5f) / float(res) * 2.0f - 1.0f;
           const float q = 1.0f + glm::dot(uv, uv);
           const float omega = 4.0f / (q * q) * 4.0f / float(res * res);
-          const glm::vec2 rg = glm::unpackHalf2x16(bounceNodes[node[i]].x);
-          const float b = glm::unpackHalf2x16(bounceNodes[node[i]].y).x;
-          expected = glm::vec3(rg, b) * glm::vec3(vpl.flux) *
+          expected = glm::vec3(glm::unpackUnorm4x8(bounceNodes[node[i]].x)) * glm::vec3(vpl.flux) *
                      (scale * micro::fromParaboloid(uv).z / 3.14159265f * omega);
           ++covered;
         }
@@ -176,7 +175,11 @@ TEST_F(MicroPassGpu, BounceRsmFluxAgainstARayCast) {
   const char* env = std::getenv("ML_MICRO_SCENE");
   const std::string name = env ? env : "cornell_spot.json";
   const Scene scene = loadSceneFile(shippedScene(name));
-  const int count = 64, sources = 8, res = 64;
+  // ML_MICRO_BOUNCES=3: the maps of bounce 3, whose sources are micro-placed bounce-2 VPLs (vpl_sample.temporal
+  // stable, so they are spread evenly as bounce 2's are).
+  const char* bouncesEnv = std::getenv("ML_MICRO_BOUNCES");
+  const int bounces = bouncesEnv ? std::clamp(std::atoi(bouncesEnv), 2, 4) : 2;
+  const int count = 64 * (bounces - 1), sources = 8, res = 64;
   const float diameter = 2.0f * scene.bounds().radius();
   const std::vector<glm::vec3> triangleAlbedo = sceneTriangleAlbedo(scene);
   std::map<std::string, std::vector<double>> flux;
@@ -184,7 +187,8 @@ TEST_F(MicroPassGpu, BounceRsmFluxAgainstARayCast) {
   std::vector<double> voidFlux(size_t(sources), 0.0);
   for (const std::string visibility : {"exact", "micro"}) {
     Renderer renderer(scene, makeSettings(scene, {16, 16},
-                                          {"vpl_sample.count=" + std::to_string(count), "vpl_sample.bounces=2",
+                                          {"vpl_sample.count=" + std::to_string(count),
+                                           "vpl_sample.bounces=" + std::to_string(bounces), "vpl_sample.temporal=stable",
                                            "vpl_sample.bounce_visibility=" + visibility, "vpl_gather.visibility=none",
                                            "vpl_sample.bounce_sources=" + std::to_string(sources),
                                            "vpl_sample.bounce_resolution=" + std::to_string(res)}));
@@ -199,16 +203,21 @@ TEST_F(MicroPassGpu, BounceRsmFluxAgainstARayCast) {
     }
     if (visibility != "micro") continue;
     const Settings& s = renderer.settings();
-    const std::vector<int> counts = manylight::vplCountsPerBounce(count, 2);
+    const std::vector<int> counts = manylight::vplCountsPerBounce(count, bounces);
     std::vector<gpu::VplGpu> vpls(static_cast<size_t>(count));
     renderer.resources().getBuffer("vpl_sample.vpls").read(0, vpls.size() * sizeof(gpu::VplGpu), vpls.data());
     const PointHierarchy h = PointHierarchy::build(TriangleSoup::fromScene(scene),
                                                    float(s.getFloat("micro.leaf_size")) * diameter, 64);
-    const float offset = manylight::bounceRandom(uint32_t(s.getInt("vpl_sample.seed")), 2).sourceOffset;
+    // The last bounce's maps: sources among the VPLs of bounce `bounces` − 1.
+    int previousFirst = 0;
+    for (int b = 0; b + 2 < bounces; ++b) previousFirst += counts[size_t(b)];
+    const int previousCount = counts[size_t(bounces - 2)];
+    const float offset = manylight::bounceRandom(uint32_t(s.getInt("vpl_sample.seed")), bounces).sourceOffset;
     for (int layer = 0; layer < sources; ++layer) {
-      const gpu::VplGpu& vpl = vpls[size_t(manylight::bounceSourceIndex(layer, sources, counts[0], offset))];
+      const gpu::VplGpu& vpl =
+          vpls[size_t(previousFirst + manylight::bounceSourceIndex(layer, sources, previousCount, offset))];
       const micro::Frame f = micro::frameOf(glm::vec3(vpl.normal));
-      const float scale = float(counts[0]) / float(sources);
+      const float scale = float(previousCount) / float(sources);
       for (int y = 0; y < res; ++y)
         for (int x = 0; x < res; ++x) {
           const glm::vec2 uv = (glm::vec2(x, y) + 0.5f) / float(res) * 2.0f - 1.0f;
@@ -238,8 +247,11 @@ TEST_F(MicroPassGpu, BounceRsmFluxAgainstARayCast) {
     tt += truth[size_t(layer)];
   }
   std::printf("%s: over the ray cast, triangle maps %.4f, micro-rendered %.4f\n", name.c_str(), te / tt, tm / tt);
-  EXPECT_NEAR(te / tt, 1.0, 0.02);
-  EXPECT_NEAR(tm / tt, 1.0, 0.02);
+  // Measured (cornell_spot, bounce 2): triangle maps 0.9990, micro-rendered 0.9993 (1.0122 with discs and spheres
+  // for cut nodes, 1.0026 with rectangles and boxes, before the coverage test); ML_MICRO_SCENE=cornell_dense.json:
+  // 0.9941, and its bounce-3 maps (ML_MICRO_BOUNCES=3) 0.9948 (1.0549 with rectangles alone).
+  EXPECT_NEAR(te / tt, 1.0, 0.01);
+  EXPECT_NEAR(tm / tt, 1.0, 0.01);
 }
 
 }  // namespace

@@ -136,6 +136,41 @@ TEST(MicroHierarchy, NodeMeansWeighTheLeavesByArea) {
   }
 }
 
+void addCube(TriangleSoup& s, glm::vec3 lo, float a) {
+  const glm::vec3 x(a, 0, 0), y(0, a, 0), z(0, 0, a);
+  addQuad(s, lo, y, x);
+  addQuad(s, lo + z, x, y);
+  addQuad(s, lo, x, z);
+  addQuad(s, lo + y, z, x);
+  addQuad(s, lo, z, y);
+  addQuad(s, lo + x, y, z);
+}
+
+TEST(MicroHierarchy, CoverageOfThickNodes) {
+  // A closed cube: every ray through its box meets it (coverage 1, splatted as the box; its bounding sphere's disc
+  // would be covered only about 40 %). Eight small cubes at the corners of a large cell: the root's box is mostly
+  // gaps.
+  TriangleSoup cube;
+  addCube(cube, glm::vec3(0.0f), 1.0f);
+  const PointHierarchy h = PointHierarchy::build(cube, 0.3f, 1);
+  const std::vector<PointHierarchy::Coverage> c = h.nodeCoverage(h.nodeRects(), 256);
+  ASSERT_FALSE(c.empty());
+  EXPECT_TRUE(c[0].box);
+  EXPECT_GT(c[0].fraction, 0.97f);
+  TriangleSoup sparse;
+  for (int i = 0; i < 8; ++i)
+    addCube(sparse, glm::vec3(float(i & 1), float((i >> 1) & 1), float(i >> 2)) * 0.9f, 0.1f);
+  const PointHierarchy g = PointHierarchy::build(sparse, 0.05f, 1);
+  const std::vector<PointHierarchy::Coverage> d = g.nodeCoverage(g.nodeRects(), 256);
+  EXPECT_LT(d[0].fraction, 0.3f);
+  EXPECT_GT(d[0].fraction, 0.0f);
+  for (size_t i = 0; i < d.size(); ++i) {
+    EXPECT_GE(d[i].fraction, 0.0f);
+    EXPECT_LE(d[i].fraction, 1.0f);
+    if (g.nodes()[i].leaf(uint32_t(i))) EXPECT_EQ(d[i].fraction, 1.0f);
+  }
+}
+
 TEST(MicroHierarchy, RefitFollowsMovedVertices) {
   const TriangleSoup soup = testSoup();
   PointHierarchy h = PointHierarchy::build(soup, 0.1f, 16);

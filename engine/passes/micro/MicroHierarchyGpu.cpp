@@ -1,5 +1,9 @@
 #include "passes/micro/MicroHierarchyGpu.h"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
 #include <glm/gtc/packing.hpp>
 
 #include "core/Log.h"
@@ -67,13 +71,18 @@ void MicroHierarchyGpu::bind() const {
 std::vector<glm::uvec4> packBounceNodes(const PointHierarchy& h, const std::vector<glm::vec3>& triangleAlbedo) {
   const std::vector<glm::vec3> means = h.nodeMeans(triangleAlbedo);
   const std::vector<MicroNodeRect> rects = h.nodeRects();
+  const std::vector<PointHierarchy::Coverage> coverage = h.nodeCoverage(rects, kMicroCoverageRays);
   std::vector<glm::uvec4> packed(std::max<size_t>(means.size(), 1), glm::uvec4(0u));
   // Half precision keeps 11 bits: a margin of 2^-9 (and a little for the tangent's own rounding) keeps every leaf in.
   auto up = [](float e, float r) { return e * (1.0f + 1.0f / 512.0f) + 1e-3f * r; };
   for (size_t i = 0; i < means.size(); ++i) {
     const float r = h.nodes()[i].radius;
-    packed[i] = glm::uvec4(glm::packHalf2x16(glm::vec2(means[i].r, means[i].g)),
-                           glm::packHalf2x16(glm::vec2(means[i].b, 0.0f)), packOctahedral(rects[i].tangent),
+    const uint32_t albedo = glm::packUnorm4x8(glm::vec4(glm::clamp(means[i], glm::vec3(0.0f), glm::vec3(1.0f)), 0.0f));
+    // A thick node: its box's axis and the tangent's angle; a flat one: the rectangle's tangent.
+    const bool thick = h.nodes()[i].thickness > float(ML_MICRO_FLAT) * r && !h.nodes()[i].leaf(uint32_t(i));
+    packed[i] = glm::uvec4(albedo | (coverage[i].box ? 1u << 24 : 0u) | (thick ? rects[i].angle << 25 : 0u),
+                           glm::packHalf2x16(glm::vec2(up(rects[i].halfW, r), coverage[i].fraction)),
+                           packOctahedral(thick ? rects[i].axis : rects[i].tangent),
                            glm::packHalf2x16(glm::vec2(up(rects[i].halfU, r), up(rects[i].halfV, r))));
   }
   return packed;
@@ -81,7 +90,10 @@ std::vector<glm::uvec4> packBounceNodes(const PointHierarchy& h, const std::vect
 
 const std::vector<glm::uvec4>& MicroHierarchyGpu::bounceNodes() {
   if (!mBounceCurrent) {
+    const auto start = std::chrono::steady_clock::now();
     mBouncePacked = packBounceNodes(mHierarchy, mTriangleAlbedo);
+    logInfo("micro: bounce node data (albedo, rectangles, coverage) of ", mHierarchy.nodes().size(), " nodes in ",
+             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count(), " ms");
     if (mBounceNodes.size() == mBouncePacked.size() * sizeof(glm::uvec4))
       mBounceNodes.update(0, mBounceNodes.size(), mBouncePacked.data());
     else

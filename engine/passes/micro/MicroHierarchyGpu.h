@@ -16,8 +16,12 @@ namespace ml {
 // Per triangle of TriangleSoup::fromScene (meshes in order): its material's albedo (textures not averaged).
 std::vector<glm::vec3> sceneTriangleAlbedo(const Scene& scene);
 
-// Per node: x = packHalf2x16(albedo r, g), y = packHalf2x16(albedo b, 0), z = packOctahedral(rectangle tangent),
-// w = packHalf2x16(half-extents), rounded up so that the rectangle still holds every leaf.
+// Rays through each thick node that measure its coverage (PointHierarchy::nodeCoverage).
+inline constexpr int kMicroCoverageRays = 64;
+
+// Per node (shared/Micro.h): x = packUnorm4x8(albedo rgb, 0) | (splatted as its box) << 24; y = packHalf2x16(the
+// box's half-extent along the normal, coverage); z = packOctahedral(rectangle tangent); w = packHalf2x16(half-extents
+// along the tangent and normal × tangent); extents rounded up so that the box still holds every leaf.
 std::vector<glm::uvec4> packBounceNodes(const PointHierarchy& h, const std::vector<glm::vec3>& triangleAlbedo);
 
 class MicroHierarchyGpu {

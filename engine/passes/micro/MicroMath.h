@@ -23,19 +23,6 @@
 
 namespace ml::micro {
 
-struct Frame {
-  glm::vec3 t, b, n;
-  glm::vec3 local(const glm::vec3& v) const { return {glm::dot(v, t), glm::dot(v, b), glm::dot(v, n)}; }
-};
-
-// glsl/common/frame.glsl's orthonormalFrame, in float.
-inline Frame frameOf(const glm::vec3& n) {
-  const float s = n.z >= 0.0f ? 1.0f : -1.0f;
-  const float a = -1.0f / (s + n.z);
-  const float c = n.x * n.y * a;
-  return {glm::vec3(1.0f + s * n.x * n.x * a, s * c, -s * n.x), glm::vec3(c, s + n.y * n.y * a, -n.y), n};
-}
-
 inline glm::vec2 paraboloid(const glm::vec3& d) { return glm::vec2(d.x, d.y) / (1.0f + d.z); }
 inline glm::vec3 fromParaboloid(const glm::vec2& uv) {
   const float r2 = glm::dot(uv, uv);
@@ -64,6 +51,13 @@ inline float rayTriangle(const glm::vec3& dir, const glm::vec3& a, const glm::ve
   return glm::dot(e2, q) * inv;
 }
 
+// glsl/common/micro_traverse.glsl's microHash (ManyLightMath.h's pcgHash).
+inline uint32_t hash(uint32_t v) {
+  const uint32_t state = v * 747796405u + 2891336453u;
+  const uint32_t word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+  return (word >> 22u) ^ word;
+}
+
 struct TraversalStats {
   long visited = 0, innerSplats = 0, leafSplats = 0, texelsWritten = 0;
   std::function<void(glm::ivec2 texel, float depth, uint32_t node)> onWrite;  // optional: every write
@@ -72,10 +66,11 @@ struct TraversalStats {
 // One VPL (at y, unit normal n) into a tile×tile depth image (row-major, row 0 = texel y 0), initialised to
 // ML_ISM_EMPTY_DEPTH by the caller. cut: the largest projected node size splatted as a point (texels).
 // bounceNodes (shared/Micro.h, packBounceNodes; one per node): flat nodes splatted as their rectangles, as the
-// micro-rendered RSMs do (ML_MICRO_NODE_RECTS); null: as their discs, as the micro pass.
+// micro-rendered RSMs do (ML_MICRO_NODE_RECTS), and thick ones as their box or sphere, each texel kept with the
+// node's coverage by a hash of (node, texel, salt); null: as their discs and spheres, as the micro pass.
 inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec3& n, int tile, float far, float cut,
                      std::vector<float>& depth, TraversalStats* stats = nullptr,
-                     const glm::uvec4* bounceNodes = nullptr) {
+                     const glm::uvec4* bounceNodes = nullptr, uint32_t salt = 0) {
   const Frame f = frameOf(n);
   const std::vector<MicroNode>& nodes = h.nodes();
   uint32_t current = 0;
@@ -149,6 +144,16 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
       rv = glm::cross(nl, ru);
       halfExtent = glm::unpackHalf2x16(bounceNodes[current].w);
     }
+    // A thick node's box: axis .z, tangent rotated by (.x >> 25) · π/128 (boxFrame).
+    glm::vec3 bu(0.0f), bv(0.0f), bw(0.0f);
+    if (bounceNodes && !leaf && node.thickness > float(ML_MICRO_FLAT) * r) {
+      const glm::vec3 axis = unpackOctahedral(bounceNodes[current].z);
+      glm::vec3 tangent, bitangent;
+      boxFrame(axis, bounceNodes[current].x >> 25, tangent, bitangent);
+      bw = f.local(axis);
+      bu = f.local(tangent);
+      bv = f.local(bitangent);
+    }
     const bool flat = node.thickness <= float(ML_MICRO_FLAT) * r;
     for (int qy = lo.y; qy <= hi.y; ++qy)
       for (int qx = lo.x; qx <= hi.x; ++qx) {
@@ -170,16 +175,27 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
               t = -1.0f;
           }
         } else if (bounceNodes) {
-          // The box that holds the node's surfaces (its rectangle, and its slab along the normal): where the ray
-          // enters it.
-          const glm::vec3 o(-glm::dot(c, ru), -glm::dot(c, rv), -glm::dot(c, nl));
-          const glm::vec3 d(glm::dot(dir, ru), glm::dot(dir, rv), glm::dot(dir, nl));
-          const glm::vec3 e(halfExtent, node.thickness);
-          const glm::vec3 inv = 1.0f / d;
-          const glm::vec3 t0 = (-e - o) * inv, t1 = (e - o) * inv;
-          const glm::vec3 lo3 = glm::min(t0, t1), hi3 = glm::max(t0, t1);
-          const float enter = std::max(std::max(lo3.x, lo3.y), lo3.z), leave = std::min(std::min(hi3.x, hi3.y), hi3.z);
-          if (enter <= leave && enter > 0.0f) t = enter;
+          const glm::uvec4 extra = bounceNodes[current];
+          if ((extra.x & (1u << 24)) != 0u) {
+            // The box that holds the node's surfaces (its rectangle, and their slab along the normal): where the
+            // ray enters it.
+            const glm::vec3 o(-glm::dot(c, bu), -glm::dot(c, bv), -glm::dot(c, bw));
+            const glm::vec3 d(glm::dot(dir, bu), glm::dot(dir, bv), glm::dot(dir, bw));
+            const glm::vec3 e(halfExtent, glm::unpackHalf2x16(extra.y).x);
+            const glm::vec3 inv = 1.0f / d;
+            const glm::vec3 t0 = (-e - o) * inv, t1 = (e - o) * inv;
+            const glm::vec3 lo3 = glm::min(t0, t1), hi3 = glm::max(t0, t1);
+            const float enter = std::max(std::max(lo3.x, lo3.y), lo3.z),
+                        leave = std::min(std::min(hi3.x, hi3.y), hi3.z);
+            if (enter <= leave && enter > 0.0f) t = enter;
+          } else {
+            const float along = glm::dot(c, dir);
+            if (glm::dot(c, c) - along * along <= r * r) t = along;
+          }
+          // Kept with the probability that a ray through the shape meets the node's surfaces.
+          if (t > 0.0f && float(hash(current ^ hash(uint32_t(q.x) + hash(uint32_t(q.y) + salt))) >> 8) *
+                                  (1.0f / 16777216.0f) >= glm::unpackHalf2x16(extra.y).y)
+            t = -1.0f;
         } else {
           // The sphere, at the ray's closest approach to its centre.
           const float along = glm::dot(c, dir);

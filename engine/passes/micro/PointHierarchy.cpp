@@ -1,5 +1,7 @@
 #include "passes/micro/PointHierarchy.h"
 
+#include "shared/Micro.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -268,44 +270,148 @@ std::vector<glm::vec3> PointHierarchy::nodeMeans(const std::vector<glm::vec3>& p
 
 std::vector<MicroNodeRect> PointHierarchy::nodeRects() const {
   std::vector<MicroNodeRect> rects(mNodes.size());
+  // The extents of node i's leaf corners along (t, b, axis).
+  auto extents = [&](size_t i, MicroNodeRect& r) {
+    const glm::vec3 b = glm::cross(r.axis, r.tangent);
+    r.halfU = r.halfV = r.halfW = 0.0f;
+    for (size_t j = i; j < mNodes[i].skip; ++j) {
+      if (!mNodes[j].leaf(uint32_t(j))) continue;
+      for (int c = 0; c < 3; ++c) {
+        const glm::vec3 d = glm::vec3(mTriangles[3 * size_t(mNodes[j].leafIndex) + size_t(c)]) - mNodes[i].center;
+        r.halfU = std::max(r.halfU, std::abs(glm::dot(d, r.tangent)));
+        r.halfV = std::max(r.halfV, std::abs(glm::dot(d, b)));
+        r.halfW = std::max(r.halfW, std::abs(glm::dot(d, r.axis)));
+      }
+    }
+  };
   for (size_t i = 0; i < mNodes.size(); ++i) {
     const MicroNode& node = mNodes[i];
     const glm::vec3 n = unpackOctahedral(node.normal);
-    // Candidate tangents: the edges of the subtree's first leaf (depth first: the next nodes down to a leaf),
-    // projected into the node's plane; the one giving the smallest rectangle is kept (a quad's sub-triangles have
-    // two edges along its sides).
+    // The subtree's first leaf (depth first: the next nodes down to a leaf): its edges are candidate tangents (a
+    // quad's sub-triangles have two edges along its sides), its normal a candidate axis for a thick node's box.
     size_t first = i;
     while (!mNodes[first].leaf(uint32_t(first))) ++first;
     const glm::vec4* tri = &mTriangles[3 * size_t(mNodes[first].leafIndex)];
+    const glm::vec3 p0(tri[0]), p1(tri[1]), p2(tri[2]);
+    const bool thick = node.thickness > float(ML_MICRO_FLAT) * node.radius && !node.leaf(uint32_t(i));
+    // A thick node's box axis is stored octahedral: its extents are measured about the axis as decoded.
+    std::vector<glm::vec3> axes = {thick ? unpackOctahedral(packOctahedral(n)) : n};
+    const glm::vec3 leafNormal = glm::cross(p1 - p0, p2 - p0);
+    if (thick && glm::dot(leafNormal, leafNormal) > 1e-30f) axes.push_back(unpackOctahedral(packOctahedral(leafNormal)));
     bool found = false;
-    for (int k = 0; k < 4; ++k) {
-      glm::vec3 t;
-      if (k < 3) {
-        const glm::vec3 e = glm::vec3(tri[(k + 1) % 3]) - glm::vec3(tri[k]);
-        t = e - n * glm::dot(e, n);
-      } else {
-        if (found) break;
-        // Any direction in the plane.
-        t = std::abs(n.x) < 0.9f ? glm::cross(n, glm::vec3(1.0f, 0.0f, 0.0f)) : glm::cross(n, glm::vec3(0.0f, 1.0f, 0.0f));
-      }
-      if (!(glm::dot(t, t) > 1e-24f) || !std::isfinite(glm::dot(t, t))) continue;
-      t = glm::normalize(t);
-      const glm::vec3 b = glm::cross(n, t);
-      MicroNodeRect r;
-      r.tangent = t;
-      for (size_t j = i; j < node.skip; ++j) {
-        if (!mNodes[j].leaf(uint32_t(j))) continue;
-        for (int c = 0; c < 3; ++c) {
-          const glm::vec3 d = glm::vec3(mTriangles[3 * size_t(mNodes[j].leafIndex) + size_t(c)]) - node.center;
-          r.halfU = std::max(r.halfU, std::abs(glm::dot(d, t)));
-          r.halfV = std::max(r.halfV, std::abs(glm::dot(d, b)));
+    for (const glm::vec3& axis : axes) {
+      for (int k = 0; k < 4; ++k) {
+        glm::vec3 t;
+        if (k < 3) {
+          const glm::vec3 e = glm::vec3(tri[(k + 1) % 3]) - glm::vec3(tri[k]);
+          t = e - axis * glm::dot(e, axis);
+        } else {
+          // Any direction in the plane.
+          t = micro::frameOf(axis).t;
         }
+        if (!(glm::dot(t, t) > 1e-24f) || !std::isfinite(glm::dot(t, t))) continue;
+        t = glm::normalize(t);
+        MicroNodeRect r;
+        r.axis = axis;
+        if (thick) {
+          // The tangent as the GPU decodes it: an angle about the axis, in steps of π/128.
+          const micro::Frame f = micro::frameOf(axis);
+          float theta = std::atan2(glm::dot(t, f.b), glm::dot(t, f.t));
+          if (theta < 0.0f) theta += 3.14159265f;
+          r.angle = uint32_t(std::lround(theta / (3.14159265f / 128.0f))) % 128u;
+          glm::vec3 bt;
+          micro::boxFrame(axis, r.angle, r.tangent, bt);
+        } else {
+          r.tangent = t;
+        }
+        extents(i, r);
+        const float size = thick ? r.halfU * r.halfV * r.halfW : r.halfU * r.halfV;
+        const MicroNodeRect& best = rects[i];
+        if (!found || size < (thick ? best.halfU * best.halfV * best.halfW : best.halfU * best.halfV)) rects[i] = r;
+        found = true;
       }
-      if (!found || r.halfU * r.halfV < rects[i].halfU * rects[i].halfV) rects[i] = r;
-      found = true;
     }
   }
   return rects;
+}
+
+namespace {
+
+// Möller–Trumbore: does the ray (o, d) meet triangle (a, b, c) at t > 0?
+bool rayHitsTriangle(const glm::vec3& o, const glm::vec3& d, const glm::vec3& a, const glm::vec3& b,
+                     const glm::vec3& c) {
+  const glm::vec3 e1 = b - a, e2 = c - a, p = glm::cross(d, e2);
+  const float det = glm::dot(e1, p);
+  if (!(std::abs(det) > 1e-30f)) return false;
+  const float inv = 1.0f / det;
+  const glm::vec3 s = o - a;
+  const float u = glm::dot(s, p) * inv;
+  if (u < 0.0f || u > 1.0f) return false;
+  const glm::vec3 q = glm::cross(s, e1);
+  const float v = glm::dot(d, q) * inv;
+  if (v < 0.0f || u + v > 1.0f) return false;
+  return glm::dot(e2, q) * inv > 0.0f;
+}
+
+}  // namespace
+
+std::vector<PointHierarchy::Coverage> PointHierarchy::nodeCoverage(const std::vector<MicroNodeRect>& rects,
+                                                                   int rays) const {
+  std::vector<Coverage> out(mNodes.size());
+  const float golden = 3.14159265f * (3.0f - std::sqrt(5.0f));
+  for (size_t k = 0; k < mNodes.size(); ++k) {
+    const MicroNode& node = mNodes[k];
+    if (node.leaf(uint32_t(k)) || node.thickness <= float(ML_MICRO_FLAT) * node.radius || rays <= 0) continue;
+    const glm::vec3 n = rects[k].axis;
+    const glm::vec3 ru = rects[k].tangent, rv = glm::cross(n, ru);
+    const glm::vec3 e(rects[k].halfU, rects[k].halfV, rects[k].halfW);
+    int sphereHits = 0, boxHits = 0, leafHits = 0, boxLeafHits = 0;
+    for (int i = 0; i < rays; ++i) {
+      // Direction i of a Fibonacci sphere; offset across the disc by the R2 sequence.
+      const float z = 1.0f - (2.0f * float(i) + 1.0f) / float(rays);
+      const float rho = std::sqrt(std::max(0.0f, 1.0f - z * z)), phi = golden * float(i);
+      const glm::vec3 d(rho * std::cos(phi), rho * std::sin(phi), z);
+      const glm::vec3 a = std::abs(d.x) < 0.9f ? glm::normalize(glm::cross(d, glm::vec3(1, 0, 0)))
+                                               : glm::normalize(glm::cross(d, glm::vec3(0, 1, 0)));
+      const glm::vec3 b = glm::cross(d, a);
+      const float u1 = std::fmod(0.5f + 0.7548776662f * float(i + 1), 1.0f);
+      const float u2 = std::fmod(0.5f + 0.5698402910f * float(i + 1), 1.0f);
+      const float rr = node.radius * std::sqrt(u1), ang = 2.0f * 3.14159265f * u2;
+      const glm::vec3 o = node.center - 2.0f * node.radius * d + rr * (std::cos(ang) * a + std::sin(ang) * b);
+      // The box, in its own frame.
+      const glm::vec3 ob(glm::dot(o - node.center, ru), glm::dot(o - node.center, rv), glm::dot(o - node.center, n));
+      const glm::vec3 db(glm::dot(d, ru), glm::dot(d, rv), glm::dot(d, n));
+      const glm::vec3 inv = 1.0f / db;
+      const glm::vec3 t0 = (-e - ob) * inv, t1 = (e - ob) * inv;
+      const glm::vec3 lo = glm::min(t0, t1), hi = glm::max(t0, t1);
+      const bool inBox = std::max(std::max(lo.x, lo.y), lo.z) <= std::min(std::min(hi.x, hi.y), hi.z);
+      // The node's leaves (its subtree, spheres pruning).
+      bool hit = false;
+      for (uint32_t j = uint32_t(k); j < node.skip && !hit;) {
+        const MicroNode& m = mNodes[j];
+        const glm::vec3 oc = m.center - o;
+        const float along = glm::dot(oc, d);
+        if (glm::dot(oc, oc) - along * along > m.radius * m.radius) {
+          j = m.skip;
+          continue;
+        }
+        if (m.leaf(j)) {
+          const glm::vec4* t = &mTriangles[3 * size_t(m.leafIndex)];
+          hit = rayHitsTriangle(o, d, glm::vec3(t[0]), glm::vec3(t[1]), glm::vec3(t[2]));
+        }
+        ++j;
+      }
+      ++sphereHits;  // every ray through the disc meets the sphere
+      leafHits += hit;
+      boxHits += inBox;
+      boxLeafHits += hit && inBox;
+    }
+    const float sphere = float(leafHits) / float(std::max(sphereHits, 1));
+    const float box = boxHits > 0 ? float(boxLeafHits) / float(boxHits) : 0.0f;
+    out[k].box = box > sphere;
+    out[k].fraction = std::max(box, sphere);
+  }
+  return out;
 }
 
 void PointHierarchy::refit(const TriangleSoup& moved) {

@@ -6,6 +6,7 @@
 // subtree (a leaf: skip = its index + 1). Leaves remember (triangle, sub-triangle corners in barycentrics), so
 // refit() follows moving geometry without rebuilding the tree. `frontier` lists subtree roots of about equal size
 // that cover every leaf once: the GPU traverses one per invocation.
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -14,6 +15,31 @@
 #include "passes/ism/IsmPointSet.h"
 
 namespace ml {
+
+namespace micro {
+struct Frame {
+  glm::vec3 t, b, n;
+  glm::vec3 local(const glm::vec3& v) const { return {glm::dot(v, t), glm::dot(v, b), glm::dot(v, n)}; }
+};
+
+// glsl/common/frame.glsl's orthonormalFrame, in float.
+inline Frame frameOf(const glm::vec3& n) {
+  const float s = n.z >= 0.0f ? 1.0f : -1.0f;
+  const float a = -1.0f / (s + n.z);
+  const float c = n.x * n.y * a;
+  return {glm::vec3(1.0f + s * n.x * n.x * a, s * c, -s * n.x), glm::vec3(c, s + n.y * n.y * a, -n.y), n};
+}
+
+
+// The frame of a thick node's box: axis a, tangent = frameOf(a).t rotated by angle · π/128 about a (7 bits), bitangent
+// a × tangent (glsl/common/micro_traverse.glsl decodes the same).
+inline void boxFrame(const glm::vec3& a, uint32_t angle, glm::vec3& t, glm::vec3& b) {
+  const Frame f = frameOf(a);
+  const float theta = float(angle) * (3.14159265f / 128.0f);
+  t = std::cos(theta) * f.t + std::sin(theta) * f.b;
+  b = glm::cross(a, t);
+}
+}  // namespace micro
 
 inline constexpr uint32_t kMicroInner = 0xFFFFFFFFu;  // MicroNode::leafIndex of an inner node (ML_MICRO_INNER)
 
@@ -36,12 +62,18 @@ uint32_t packOctahedral(const glm::vec3& n);
 glm::vec3 unpackOctahedral(uint32_t bits);
 
 // The rectangle in a node's plane that holds its surfaces: unit tangent t ⊥ the node's (unpacked) normal n, and
-// half-extents along t and n × t; every leaf corner x has |(x − centre)·t| <= halfU and |(x − centre)·(n × t)| <= halfV.
+// half-extents along t, n × t and n; every leaf corner x has |(x − centre)·t| <= halfU, |(x − centre)·(n × t)| <= halfV
+// and |(x − centre)·n| <= halfW.
 // A flat node's surfaces lie in this rectangle (within the slab), which is tighter than its sphere's disc where the
 // surfaces end (a wall's edge).
+// A thick node's box may take another frame: axis (instead of n) and the tangent micro::boxFrame(axis, angle) gives,
+// whichever of the node's normal and its first leaf's normal holds the leaves in the smaller box.
 struct MicroNodeRect {
-  glm::vec3 tangent{1.0f, 0.0f, 0.0f};
+  glm::vec3 axis{0.0f, 0.0f, 1.0f};     // n for a flat node
+  glm::vec3 tangent{1.0f, 0.0f, 0.0f};  // ⊥ axis
+  uint32_t angle = 0;                   // thick node: tangent = boxFrame(axis, angle).t
   float halfU = 0.0f, halfV = 0.0f;
+  float halfW = 0.0f;  // |(x − centre)·axis| <= halfW: the leaves' own slab (MicroNode::thickness bounds the children's)
 };
 
 // Where a leaf came from: triangle and its sub-triangle's corners as barycentric (u, v) of the triangle.
@@ -74,6 +106,16 @@ class PointHierarchy {
   // Per node, its rectangle (MicroNodeRect): the tangent along the longest edge of its first leaf (projected into the
   // node's plane), the extents over every leaf corner of its subtree.
   std::vector<MicroNodeRect> nodeRects() const;
+  // Per node, how a thick one (slab wider than ML_MICRO_FLAT of its radius) is best splatted when cut: as its
+  // sphere or as its box (`rects`: the rectangle × halfW), whichever more of the rays through it that also meet
+  // its surfaces hit (box: true), and that fraction (its coverage: a cluster of chips with gaps between them covers
+  // much less than its box). Measured with `rays` rays through each thick node (directions on a Fibonacci sphere,
+  // offsets across the sphere's disc, traced against the node's leaves). Flat nodes and leaves: coverage 1.
+  struct Coverage {
+    float fraction = 1.0f;
+    bool box = false;
+  };
+  std::vector<Coverage> nodeCoverage(const std::vector<MicroNodeRect>& rects, int rays) const;
   float leafSize() const { return mLeafSize; }  // as used (≥ the one asked)
 
  private:

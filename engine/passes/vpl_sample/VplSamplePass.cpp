@@ -148,9 +148,11 @@ void VplSamplePass::setup(const FrameContext& c) {
   }
   c.resources.put("vpl_sample.bounce_flux", &mBounce.ownFlux());
   // The point hierarchy of micro-rendered bounce RSMs (a CPU build when the scene or its settings change).
-  if (bounceRsms && c.settings.getEnum("vpl_sample.bounce_visibility") == "micro")
+  if (bounceRsms && c.settings.getEnum("vpl_sample.bounce_visibility") == "micro") {
     mMicro.ensure(c.scene, float(c.settings.getFloat("micro.leaf_size")) * c.gpuScene.diameter(),
                   c.settings.getInt("micro.roots"), "vpl_sample");
+    mMicro.bounceNodes();  // albedo, rectangles and coverage (CPU), uploaded here rather than inside the timed pass
+  }
 }
 
 void VplSamplePass::sampleFrom(const gl::Texture& position, const gl::Texture& normal, const gl::Texture& flux,

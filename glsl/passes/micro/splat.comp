@@ -29,5 +29,5 @@ void main() {
   VplGpu vpl = uVpls[vplIndex];
   if (vpl.positionBounce.w == 0.0) return;
   gOrigin = ismTileOrigin(vplIndex, uColumns, uTile);
-  microTraverse(uFrontier[root], vpl.positionBounce.xyz, vpl.normal.xyz, uTile, uFar, uCut);
+  microTraverse(uFrontier[root], vpl.positionBounce.xyz, vpl.normal.xyz, uTile, uFar, uCut, uint(vplIndex));
 }

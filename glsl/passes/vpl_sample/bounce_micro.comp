@@ -41,7 +41,8 @@ void main() {
   int root = int(gl_GlobalInvocationID.x);
   if (root >= uRoots) return;
   gLayer = int(gl_WorkGroupID.y);
-  VplGpu vpl = uVpls[uSourceShare >= 0 ? uSourceVpl + uSources[gLayer].slot : uSourceList[gLayer]];
+  int source = uSourceShare >= 0 ? uSourceVpl + uSources[gLayer].slot : uSourceList[gLayer];
+  VplGpu vpl = uVpls[source];
   if (vpl.positionBounce.w == 0.0) return;
-  microTraverse(uFrontier[root], vpl.positionBounce.xyz, vpl.normal.xyz, uTile, uFar, uCut);
+  microTraverse(uFrontier[root], vpl.positionBounce.xyz, vpl.normal.xyz, uTile, uFar, uCut, uint(source));
 }

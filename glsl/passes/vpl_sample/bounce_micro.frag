@@ -41,8 +41,7 @@ void main() {
   vec3 p = origin + (depth * uFar) * dir;
   vec3 sn = unpackOctahedral(uNodes[node].links.y);
   if (dot(sn, origin - p) < 0.0) sn = -sn;
-  uvec4 halves = uBounceNodes[node];
-  vec3 albedo = vec3(unpackHalf2x16(halves.x), unpackHalf2x16(halves.y).x);
+  vec3 albedo = unpackUnorm4x8(uBounceNodes[node].x).rgb;
   float texelArea = 4.0 / float(uResolution * uResolution);
   float omega = paraboloidSolidAngleDensity(uv) * texelArea;
   oPosition = vec4(p, 1.0);
