@@ -20,12 +20,13 @@ on lit (V ≥ 0.5) or shadowed, on 32×32 pixels × 256 VPLs (cornell_spot) and 
 tuning test IsmPassGpu.DISABLED_SettingsSweep, and against exact maps of 128² as well (the resolution's share).
 
 Then the further-bounce RSMs (vpl_sample.bounce_visibility): one more capture per scene with 4 bounces (cornell_spot
-1024 VPLs, cornell_dense 256; the gather's visibility ism, the same in every frame) renders `exact` (the maps
-rasterised from the split triangles), `ism` (imperfect RSMs from 8192 points each), `micro` (micro-rendered, cut at
-vpl_sample.bounce_cut = 3 texels) and `micro_cut1.5`. Reported: vpl_sample's median GPU time, the triangle maps' time
-over it, the flux the VPLs of bounces 2–4 carry against the triangle maps' (from the capture's `vpl_flux`: each
-bounce's VPLs carry their RSMs' whole reflected flux, so this compares what the maps saw), and the `indirect`
-layer's relMSE and energy against the triangle maps' frame.
+1024 VPLs, cornell_dense 256; the gather's visibility ism, the same in every frame; seeds 1, 2, 3 after priming frames
+that compile the programs and build the hierarchy) renders `exact` (the maps rasterised from the split triangles),
+`ism` (imperfect RSMs from 8192 points each), `micro` (micro-rendered, cut at vpl_sample.bounce_cut = 3 texels) and
+`micro_cut1.5`. Reported: vpl_sample's median GPU time, the triangle maps' time over it, the flux the VPLs of bounce 2
+and of bounces 2–4 carry against the triangle maps' (from the capture's `vpl_flux`: each bounce's VPLs carry their
+RSMs' whole reflected flux, so this compares what the maps saw; bounce 2's sources are the same VPLs for every kind of
+map), and the `indirect` layer's relMSE and energy against the triangle maps' frame.
 
 The shadow-map tables use one bounce (vpl_sample.bounces = 1: the triangle bounce RSMs rasterise the whole scene per
 source and would dominate the dense scene); 64×64 images (the maps' cost does not depend on the image). Times are medians of GL timer queries; on
