@@ -167,7 +167,9 @@ TEST(MicroHierarchy, CoverageOfThickNodes) {
   for (size_t i = 0; i < d.size(); ++i) {
     EXPECT_GE(d[i].fraction, 0.0f);
     EXPECT_LE(d[i].fraction, 1.0f);
-    if (g.nodes()[i].leaf(uint32_t(i))) EXPECT_EQ(d[i].fraction, 1.0f);
+    if (g.nodes()[i].leaf(uint32_t(i))) {
+      EXPECT_EQ(d[i].fraction, 1.0f);
+    }
   }
 }
 
