@@ -8,6 +8,7 @@
 // defines ML_MICRO_NODE_RECTS —, a thick node's sphere) is handed to
 // microWrite(texel, hit distance / far, node index), which the including shader defines. CPU twin:
 // engine/passes/micro/MicroMath.h (splatVpl).
+#include "common/hash.glsl"
 #include "common/micro.glsl"
 
 layout(std430, binding = ML_BINDING_MICRO_TRIANGLES) readonly buffer MicroTriangles { vec4 uTriangles[]; };
@@ -37,13 +38,6 @@ float microRayTriangle(vec3 dir, vec3 a, vec3 b, vec3 c) {
 
 // Every texel near the node's centre whose centre ray hits it: a leaf's sub-triangle, a flat node's disc, a thicker
 // node's sphere (at the ray's closest approach to its centre).
-// ManyLightMath.h's pcgHash.
-uint microHash(uint v) {
-  uint state = v * 747796405u + 2891336453u;
-  uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
-  return (word >> 22u) ^ word;
-}
-
 void microSplatNode(uint index, vec3 c, float dist, MicroNodeGpu node, bool leaf, vec3 y, vec3 t, vec3 b, vec3 n,
                     int tile, float far, uint salt) {
   float r = node.sphere.w;
@@ -120,7 +114,7 @@ void microSplatNode(uint index, vec3 c, float dist, MicroNodeGpu node, bool leaf
           if (dot(c, c) - along * along <= r * r) h = along;
         }
         // Kept with the probability that a ray through the shape meets the node's surfaces.
-        if (h > 0.0 && float(microHash(index ^ microHash(uint(q.x) + microHash(uint(q.y) + salt))) >> 8) *
+        if (h > 0.0 && float(pcgHash(index ^ pcgHash(uint(q.x) + pcgHash(uint(q.y) + salt))) >> 8) *
                                (1.0 / 16777216.0) >= unpackHalf2x16(extra.y).y)
           h = -1.0;
 #else

@@ -140,35 +140,6 @@ TEST_F(MicroPassGpu, BounceRsmMatchesTheCpuTraversal) {
   EXPECT_NEAR(gpuFlux / cpuFlux, 1.0, 1e-3);
 }
 
-// The nearest hit of a ray from y along unit dir through the hierarchy used as a BVH (spheres, then the leaves'
-// sub-triangles, which tile every triangle exactly): (distance, leaf node), or (-1, 0).
-std::pair<float, uint32_t> rayCastHierarchy(const PointHierarchy& h, const glm::vec3& y, const glm::vec3& dir) {
-  float best = INFINITY;
-  uint32_t hit = 0;
-  const std::vector<MicroNode>& nodes = h.nodes();
-  uint32_t i = 0;
-  while (i < nodes.size()) {
-    const MicroNode& n = nodes[i];
-    const glm::vec3 oc = n.center - y;
-    const float along = glm::dot(oc, dir);
-    const float miss2 = glm::dot(oc, oc) - along * along;
-    if (miss2 > n.radius * n.radius || along + n.radius < 0.0f || along - n.radius > best) {
-      i = n.skip;
-      continue;
-    }
-    if (n.leaf(i)) {
-      const glm::vec4* t = &h.triangles()[3 * size_t(n.leafIndex)];
-      const float d = micro::rayTriangle(dir, glm::vec3(t[0]) - y, glm::vec3(t[1]) - y, glm::vec3(t[2]) - y);
-      if (d > 1e-4f && d < best) {
-        best = d;
-        hit = i;
-      }
-    }
-    ++i;
-  }
-  return {std::isfinite(best) ? best : -1.0f, hit};
-}
-
 TEST_F(MicroPassGpu, BounceRsmFluxAgainstARayCast) {
   // Each further-bounce RSM's flux against one from a ray cast through every texel centre (the point-sampled truth
   // both kinds of map estimate): the triangle maps and the micro-rendered ones, source by source.
@@ -227,7 +198,8 @@ TEST_F(MicroPassGpu, BounceRsmFluxAgainstARayCast) {
           const float q = 1.0f + glm::dot(uv, uv);
           const double omega = 4.0 / (q * q) * 4.0 / double(res * res);
           const glm::vec3 phi = glm::vec3(vpl.flux) * float(scale * local.z / 3.14159265 * omega);
-          const auto [d, leaf] = rayCastHierarchy(h, glm::vec3(vpl.positionBounce), dir);
+          // The hierarchy as a BVH: its leaves tile every triangle exactly.
+          const auto [d, leaf] = h.rayCast(glm::vec3(vpl.positionBounce), dir, 0, 1e-4f);
           if (d < 0.0f) {
             voidFlux[size_t(layer)] += double(phi.x + phi.y + phi.z);
             continue;

@@ -79,7 +79,7 @@ std::vector<glm::uvec4> packBounceNodes(const PointHierarchy& h, const std::vect
     const float r = h.nodes()[i].radius;
     const uint32_t albedo = glm::packUnorm4x8(glm::vec4(glm::clamp(means[i], glm::vec3(0.0f), glm::vec3(1.0f)), 0.0f));
     // A thick node: its box's axis and the tangent's angle; a flat one: the rectangle's tangent.
-    const bool thick = h.nodes()[i].thickness > float(ML_MICRO_FLAT) * r && !h.nodes()[i].leaf(uint32_t(i));
+    const bool thick = h.nodes()[i].thick(uint32_t(i));
     packed[i] = glm::uvec4(albedo | (coverage[i].box ? 1u << 24 : 0u) | (thick ? rects[i].angle << 25 : 0u),
                            glm::packHalf2x16(glm::vec2(up(rects[i].halfW, r), coverage[i].fraction)),
                            packOctahedral(thick ? rects[i].axis : rects[i].tangent),

@@ -16,6 +16,7 @@
 
 #include <glm/gtc/packing.hpp>
 
+#include "passes/common/ManyLightMath.h"
 #include "passes/ism/IsmMath.h"
 #include "passes/micro/PointHierarchy.h"
 #include "shared/Ism.h"
@@ -34,28 +35,6 @@ inline float footprint(float dist, const glm::vec2& uv, int tile) {
 inline glm::ivec2 texelOf(const glm::vec3& local, int tile) {
   const glm::vec2 uv = paraboloid(glm::normalize(local));
   return glm::clamp(glm::ivec2(glm::floor((uv * 0.5f + 0.5f) * float(tile))), glm::ivec2(0), glm::ivec2(tile - 1));
-}
-
-// Möller–Trumbore from the frame's origin (the VPL) along dir: the hit's distance t > 0, or −1.
-inline float rayTriangle(const glm::vec3& dir, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
-  const glm::vec3 e1 = b - a, e2 = c - a, p = glm::cross(dir, e2);
-  const float det = glm::dot(e1, p);
-  if (!(std::abs(det) > 1e-30f)) return -1.0f;
-  const float inv = 1.0f / det;
-  const glm::vec3 s = -a;
-  const float u = glm::dot(s, p) * inv;
-  if (u < 0.0f || u > 1.0f) return -1.0f;
-  const glm::vec3 q = glm::cross(s, e1);
-  const float v = glm::dot(dir, q) * inv;
-  if (v < 0.0f || u + v > 1.0f) return -1.0f;
-  return glm::dot(e2, q) * inv;
-}
-
-// glsl/common/micro_traverse.glsl's microHash (ManyLightMath.h's pcgHash).
-inline uint32_t hash(uint32_t v) {
-  const uint32_t state = v * 747796405u + 2891336453u;
-  const uint32_t word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
-  return (word >> 22u) ^ word;
 }
 
 struct TraversalStats {
@@ -109,7 +88,7 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
     const bool leaf = node.leaf(i);
     bool splat = leaf;
     if (!leaf && dist > r) {
-      const float nodeCut = node.thickness > float(ML_MICRO_FLAT) * r ? float(ML_MICRO_THICK_CUT) * cut : cut;
+      const float nodeCut = node.thick(i) ? float(ML_MICRO_THICK_CUT) * cut : cut;
       splat = 2.0f * r / footprint(dist - r, paraboloid(c / dist), tile) <= nodeCut;
     }
     if (!splat) {
@@ -146,7 +125,7 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
     }
     // A thick node's box: axis .z, tangent rotated by (.x >> 25) · π/128 (boxFrame).
     glm::vec3 bu(0.0f), bv(0.0f), bw(0.0f);
-    if (bounceNodes && !leaf && node.thickness > float(ML_MICRO_FLAT) * r) {
+    if (bounceNodes && node.thick(current)) {
       const glm::vec3 axis = unpackOctahedral(bounceNodes[current].z);
       glm::vec3 tangent, bitangent;
       boxFrame(axis, bounceNodes[current].x >> 25, tangent, bitangent);
@@ -181,19 +160,14 @@ inline void splatVpl(const PointHierarchy& h, const glm::vec3& y, const glm::vec
             // ray enters it.
             const glm::vec3 o(-glm::dot(c, bu), -glm::dot(c, bv), -glm::dot(c, bw));
             const glm::vec3 d(glm::dot(dir, bu), glm::dot(dir, bv), glm::dot(dir, bw));
-            const glm::vec3 e(halfExtent, glm::unpackHalf2x16(extra.y).x);
-            const glm::vec3 inv = 1.0f / d;
-            const glm::vec3 t0 = (-e - o) * inv, t1 = (e - o) * inv;
-            const glm::vec3 lo3 = glm::min(t0, t1), hi3 = glm::max(t0, t1);
-            const float enter = std::max(std::max(lo3.x, lo3.y), lo3.z),
-                        leave = std::min(std::min(hi3.x, hi3.y), hi3.z);
-            if (enter <= leave && enter > 0.0f) t = enter;
+            t = rayBoxEnter(o, d, glm::vec3(halfExtent, glm::unpackHalf2x16(extra.y).x));
           } else {
             const float along = glm::dot(c, dir);
             if (glm::dot(c, c) - along * along <= r * r) t = along;
           }
           // Kept with the probability that a ray through the shape meets the node's surfaces.
-          if (t > 0.0f && float(hash(current ^ hash(uint32_t(q.x) + hash(uint32_t(q.y) + salt))) >> 8) *
+          if (t > 0.0f && float(manylight::pcgHash(current ^ manylight::pcgHash(uint32_t(q.x) +
+                                                                          manylight::pcgHash(uint32_t(q.y) + salt))) >> 8) *
                                   (1.0f / 16777216.0f) >= glm::unpackHalf2x16(extra.y).y)
             t = -1.0f;
         } else {

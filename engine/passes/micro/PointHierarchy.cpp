@@ -293,7 +293,7 @@ std::vector<MicroNodeRect> PointHierarchy::nodeRects() const {
     while (!mNodes[first].leaf(uint32_t(first))) ++first;
     const glm::vec4* tri = &mTriangles[3 * size_t(mNodes[first].leafIndex)];
     const glm::vec3 p0(tri[0]), p1(tri[1]), p2(tri[2]);
-    const bool thick = node.thickness > float(ML_MICRO_FLAT) * node.radius && !node.leaf(uint32_t(i));
+    const bool thick = node.thick(uint32_t(i));
     // A thick node's box axis is stored octahedral: its extents are measured about the axis as decoded.
     std::vector<glm::vec3> axes = {thick ? unpackOctahedral(packOctahedral(n)) : n};
     const glm::vec3 leafNormal = glm::cross(p1 - p0, p2 - p0);
@@ -335,25 +335,36 @@ std::vector<MicroNodeRect> PointHierarchy::nodeRects() const {
   return rects;
 }
 
-namespace {
+bool MicroNode::thick(uint32_t index) const { return !leaf(index) && thickness > float(ML_MICRO_FLAT) * radius; }
 
-// Möller–Trumbore: does the ray (o, d) meet triangle (a, b, c) at t > 0?
-bool rayHitsTriangle(const glm::vec3& o, const glm::vec3& d, const glm::vec3& a, const glm::vec3& b,
-                     const glm::vec3& c) {
-  const glm::vec3 e1 = b - a, e2 = c - a, p = glm::cross(d, e2);
-  const float det = glm::dot(e1, p);
-  if (!(std::abs(det) > 1e-30f)) return false;
-  const float inv = 1.0f / det;
-  const glm::vec3 s = o - a;
-  const float u = glm::dot(s, p) * inv;
-  if (u < 0.0f || u > 1.0f) return false;
-  const glm::vec3 q = glm::cross(s, e1);
-  const float v = glm::dot(d, q) * inv;
-  if (v < 0.0f || u + v > 1.0f) return false;
-  return glm::dot(e2, q) * inv > 0.0f;
+std::pair<float, uint32_t> PointHierarchy::rayCast(const glm::vec3& o, const glm::vec3& d, uint32_t root,
+                                                   float minDistance, bool anyHit) const {
+  float best = INFINITY;
+  uint32_t hit = 0;
+  if (root >= mNodes.size()) return {-1.0f, 0};
+  const uint32_t end = mNodes[root].skip;
+  for (uint32_t i = root; i < end;) {
+    const MicroNode& n = mNodes[i];
+    const glm::vec3 oc = n.center - o;
+    const float along = glm::dot(oc, d);
+    if (glm::dot(oc, oc) - along * along > n.radius * n.radius || along + n.radius < 0.0f ||
+        along - n.radius > best) {
+      i = n.skip;
+      continue;
+    }
+    if (n.leaf(i)) {
+      const glm::vec4* t = &mTriangles[3 * size_t(n.leafIndex)];
+      const float dist = micro::rayTriangle(d, glm::vec3(t[0]) - o, glm::vec3(t[1]) - o, glm::vec3(t[2]) - o);
+      if (dist > minDistance && dist < best) {
+        best = dist;
+        hit = i;
+        if (anyHit) break;
+      }
+    }
+    ++i;
+  }
+  return {std::isfinite(best) ? best : -1.0f, hit};
 }
-
-}  // namespace
 
 std::vector<PointHierarchy::Coverage> PointHierarchy::nodeCoverage(const std::vector<MicroNodeRect>& rects,
                                                                    int rays) const {
@@ -361,7 +372,7 @@ std::vector<PointHierarchy::Coverage> PointHierarchy::nodeCoverage(const std::ve
   const float golden = 3.14159265f * (3.0f - std::sqrt(5.0f));
   for (size_t k = 0; k < mNodes.size(); ++k) {
     const MicroNode& node = mNodes[k];
-    if (node.leaf(uint32_t(k)) || node.thickness <= float(ML_MICRO_FLAT) * node.radius || rays <= 0) continue;
+    if (!node.thick(uint32_t(k)) || rays <= 0) continue;
     const glm::vec3 n = rects[k].axis;
     const glm::vec3 ru = rects[k].tangent, rv = glm::cross(n, ru);
     const glm::vec3 e(rects[k].halfU, rects[k].halfV, rects[k].halfW);
@@ -381,26 +392,9 @@ std::vector<PointHierarchy::Coverage> PointHierarchy::nodeCoverage(const std::ve
       // The box, in its own frame.
       const glm::vec3 ob(glm::dot(o - node.center, ru), glm::dot(o - node.center, rv), glm::dot(o - node.center, n));
       const glm::vec3 db(glm::dot(d, ru), glm::dot(d, rv), glm::dot(d, n));
-      const glm::vec3 inv = 1.0f / db;
-      const glm::vec3 t0 = (-e - ob) * inv, t1 = (e - ob) * inv;
-      const glm::vec3 lo = glm::min(t0, t1), hi = glm::max(t0, t1);
-      const bool inBox = std::max(std::max(lo.x, lo.y), lo.z) <= std::min(std::min(hi.x, hi.y), hi.z);
-      // The node's leaves (its subtree, spheres pruning).
-      bool hit = false;
-      for (uint32_t j = uint32_t(k); j < node.skip && !hit;) {
-        const MicroNode& m = mNodes[j];
-        const glm::vec3 oc = m.center - o;
-        const float along = glm::dot(oc, d);
-        if (glm::dot(oc, oc) - along * along > m.radius * m.radius) {
-          j = m.skip;
-          continue;
-        }
-        if (m.leaf(j)) {
-          const glm::vec4* t = &mTriangles[3 * size_t(m.leafIndex)];
-          hit = rayHitsTriangle(o, d, glm::vec3(t[0]), glm::vec3(t[1]), glm::vec3(t[2]));
-        }
-        ++j;
-      }
+      const bool inBox = micro::rayBoxEnter(ob, db, e) > 0.0f;  // o lies outside the node's sphere
+      // The node's leaves (its subtree).
+      const bool hit = rayCast(o, d, uint32_t(k), 0.0f, true).first > 0.0f;
       ++sphereHits;  // every ray through the disc meets the sphere
       leafHits += hit;
       boxHits += inBox;

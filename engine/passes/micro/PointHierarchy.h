@@ -7,7 +7,9 @@
 // refit() follows moving geometry without rebuilding the tree. `frontier` lists subtree roots of about equal size
 // that cover every leaf once: the GPU traverses one per invocation.
 #include <cmath>
+#include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -39,6 +41,32 @@ inline void boxFrame(const glm::vec3& a, uint32_t angle, glm::vec3& t, glm::vec3
   t = std::cos(theta) * f.t + std::sin(theta) * f.b;
   b = glm::cross(a, t);
 }
+
+// Möller–Trumbore from the origin along dir (the triangle's corners relative to the ray's origin): the hit's
+// distance t > 0, or −1 (glsl/common/micro_traverse.glsl's microRayTriangle).
+inline float rayTriangle(const glm::vec3& dir, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  const glm::vec3 e1 = b - a, e2 = c - a, p = glm::cross(dir, e2);
+  const float det = glm::dot(e1, p);
+  if (!(std::abs(det) > 1e-30f)) return -1.0f;
+  const float inv = 1.0f / det;
+  const glm::vec3 s = -a;
+  const float u = glm::dot(s, p) * inv;
+  if (u < 0.0f || u > 1.0f) return -1.0f;
+  const glm::vec3 q = glm::cross(s, e1);
+  const float v = glm::dot(dir, q) * inv;
+  if (v < 0.0f || u + v > 1.0f) return -1.0f;
+  return glm::dot(e2, q) * inv;
+}
+
+// Where the ray from o along d (both in the box's frame) enters the box |x| <= e (slabs), if in front of o; else −1
+// (the GLSL of micro_traverse.glsl does the same).
+inline float rayBoxEnter(const glm::vec3& o, const glm::vec3& d, const glm::vec3& e) {
+  const glm::vec3 inv = 1.0f / d;
+  const glm::vec3 t0 = (-e - o) * inv, t1 = (e - o) * inv;
+  const glm::vec3 lo = glm::min(t0, t1), hi = glm::max(t0, t1);
+  const float enter = std::max(std::max(lo.x, lo.y), lo.z), leave = std::min(std::min(hi.x, hi.y), hi.z);
+  return enter <= leave && enter > 0.0f ? enter : -1.0f;
+}
 }  // namespace micro
 
 inline constexpr uint32_t kMicroInner = 0xFFFFFFFFu;  // MicroNode::leafIndex of an inner node (ML_MICRO_INNER)
@@ -54,6 +82,8 @@ struct MicroNode {
   float thickness = 0.0f;            // half-thickness of the slab (m)
   uint32_t skip = 0;                 // index of the node after this subtree
   bool leaf(uint32_t index) const { return skip == index + 1; }
+  // An inner node whose slab is wider than ML_MICRO_FLAT of its radius (splatted as a sphere or box, not a disc).
+  bool thick(uint32_t index) const;
 };
 
 // Unit vector <-> octahedral map in two snorm16 (GLSL packSnorm2x16 / unpackSnorm2x16 bit for bit); the zero vector
@@ -116,6 +146,10 @@ class PointHierarchy {
     bool box = false;
   };
   std::vector<Coverage> nodeCoverage(const std::vector<MicroNodeRect>& rects, int rays) const;
+  // The nearest leaf hit by the ray from o along unit d within the subtree of node `root` (the spheres prune):
+  // (distance > minDistance, leaf node), or (−1, 0); anyHit: the first hit found instead of the nearest.
+  std::pair<float, uint32_t> rayCast(const glm::vec3& o, const glm::vec3& d, uint32_t root = 0,
+                                     float minDistance = 0.0f, bool anyHit = false) const;
   float leafSize() const { return mLeafSize; }  // as used (≥ the one asked)
 
  private:

@@ -1,6 +1,7 @@
 #pragma once
 // Camera rays of the media gathers at low resolution (media_vpl, media_compensation): the ray of a texel goes
 // through the centre of the middle pixel of its uScale×uScale block and ends at that pixel's surface.
+#include "common/hash.glsl"
 #include "common/view.glsl"
 
 // The a channel of a low-resolution texel whose ray meets no surface.
@@ -24,13 +25,6 @@ CameraRay lowResolutionRay(ivec2 texel, int scale, sampler2D position) {
   r.surface = p.w > 0.0;
   r.length = r.surface ? length(p.xyz - r.origin) : ML_MEDIA_VPL_NO_SURFACE;
   return r;
-}
-
-// PCG's output permutation of one 32-bit state (Jarzynski and Olano, "Hash Functions for GPU Rendering", 2020).
-uint pcgHash(uint v) {
-  uint state = v * 747796405u + 2891336453u;
-  uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
-  return (word >> 22u) ^ word;
 }
 
 // A per-texel, per-seed value in [0, 1) (deterministic); `salt` gives independent values per texel. Nested PCG:
