@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <glm/glm.hpp>
@@ -63,12 +64,14 @@ class GpuTest : public ::testing::Test {
 // A GpuTest with a fresh temporary folder `dir` (grids and scenes written by the test), removed afterwards.
 class GpuTestWithDir : public GpuTest {
  protected:
-  std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                              ("ml_gpu_dir_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
-                               std::to_string(std::rand()));
+  std::filesystem::path dir;
   void SetUp() override {
     GpuTest::SetUp();
-    std::filesystem::create_directories(dir);
+    // mkdtemp: unique across test processes started at the same moment (a name from the gtest seed and an unseeded
+    // rand() was shared by two processes of ctest -j2, which then read each other's half-written grids).
+    std::string pattern = (std::filesystem::temp_directory_path() / "ml_gpu_dir_XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr) << "mkdtemp " << pattern;
+    dir = pattern;
   }
   void TearDown() override {
     std::error_code ec;
