@@ -158,7 +158,8 @@ def analytic_irradiance(p: dict, k: int) -> float:
 def base_settings(cfg, size, count, bounces, bound, visibility):
     return {"render.size": list(size), "output.exr_pixel_type": "float", "vpl_gather.enabled": True,
             "vpl_sample.count": count, "vpl_sample.bounces": bounces, "vpl_gather.bound": bound,
-            "vpl_gather.visibility": visibility, "vpl_gather.interleave": 1}
+            "vpl_gather.visibility": visibility, "vpl_gather.interleave": 1,
+            "ssbc.iterations": 0}
 
 
 def timing_script(cfg, size):

@@ -96,7 +96,7 @@ def build(a, cfg, result: Path):
     t_start = time.monotonic()
     rows = []
     common = {"render.size": list(cfg["size"]), "vpl_sample.bounces": 1, "vpl_gather.bound": 4,
-              "light_shadow.resolution": 512}
+              "light_shadow.resolution": 512, "ssbc.iterations": 0}
     try:
         for scene_name, scene in SCENES.items():
             for count in cfg["counts"]:

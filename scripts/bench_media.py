@@ -139,7 +139,8 @@ def registered_defaults(exe) -> dict:
 
 def script(settings, size, frames, layers, warmup, timed):
     return {"version": 1, "scene": str(SCENE),
-            "settings": dict({"render.size": [size, size], "output.exr_pixel_type": "float"}, **settings),
+            "settings": dict({"render.size": [size, size], "output.exr_pixel_type": "float",
+                               "ssbc.iterations": 0}, **settings),
             "outputs": ["exr"], "layers": layers, "timing": {"warmup": warmup, "frames": timed}, "frames": frames}
 
 

@@ -148,7 +148,8 @@ def bounce_maps(a, cfg, work: Path, keep: Path) -> list[dict]:
     for scene_name, scene in SCENES.items():
         count = cfg["counts"][scene_name]
         settings = {"render.size": list(cfg["size"]), "vpl_sample.bounces": 4, "vpl_gather.bound": 4,
-                    "vpl_gather.visibility": "ism", "light_shadow.resolution": 512, "vpl_sample.count": count}
+                    "vpl_gather.visibility": "ism", "light_shadow.resolution": 512, "vpl_sample.count": count,
+                    "ssbc.iterations": 0}
         # Priming frames (not reported) compile the programs and build the micro hierarchy and its node data, so
         # the timed frames need no warm-up (the dense scene's triangle maps take ~15 s a frame).
         frames = [{"name": f"prime_{n}", "settings": dict(s, **{"vpl_sample.count": 8})} for n, s in BOUNCE_CONFIGS]
@@ -207,7 +208,7 @@ def build(a, cfg, result: Path):
         for scene_name, scene in SCENES.items():
             count = cfg["counts"][scene_name]
             settings = {"render.size": list(cfg["size"]), "vpl_sample.bounces": 1, "vpl_gather.bound": 4,
-                        "light_shadow.resolution": 512, "vpl_sample.count": count}
+                        "light_shadow.resolution": 512, "vpl_sample.count": count, "ssbc.iterations": 0}
             dense = scene_name == "cornell_dense"
             script = {"version": 1, "scene": str(scene), "settings": settings, "outputs": ["exr"],
                       "layers": ["combined", "indirect"],

@@ -89,7 +89,8 @@ def build(a, cfg, result: Path):
                 scene_file = work / f"{motion}.json"
                 scene_file.write_text(json.dumps(variant(motion), indent=1))
                 settings = {"render.size": list(cfg["size"]), "vpl_sample.count": cfg["vpls"],
-                            "vpl_gather.visibility": vis, "render.incremental": motion != "full"}
+                            "vpl_gather.visibility": vis, "render.incremental": motion != "full",
+                            "ssbc.iterations": 0}
                 script = {"version": 1, "scene": str(scene_file), "settings": settings, "outputs": ["stats"],
                           "sequence": {"from": 0, "to": cfg["frames"] / cfg["fps"], "fps": cfg["fps"], "mp4": False}}
                 summary, folder = run_capture(a.exe, script, f"{vis}_{motion}", work, keep)

@@ -6,9 +6,10 @@
 
 On scenes/cornell_spot.json (exact visibility, 4 bounces, bound b = vpl_gather.bound = 4, interleave 1,
 ssbc.max_radius 64, ssbc.refine_ratio 0.25) one `manylights capture` per VPL count (1024 and 4096) renders, from
-the same VPLs, ssbc.iterations = 0 and, for each integrator (hierarchical; hierarchical at ssbc.scale 2, one
-receiver per 2×2 pixels; hierarchical with ssbc.cull false, what the node bound saves; brute), ssbc.iterations =
-1, 2, 3. The gather is the program's default (hierarchical since 2026-12-24). --set applies a setting to every
+the same VPLs, ssbc.iterations = 0 and, for each integrator (hierarchical at every pixel; hierarchical at
+ssbc.scale 2, one receiver per 2×2 pixels, with the upsample's rules before 2026-12-25; hierarchical at ssbc.scale
+4 with the program's default rules, what ships; hierarchical with ssbc.cull false, what the node bound saves;
+brute), ssbc.iterations = 1, 2, 3. The gather is the program's default (hierarchical since 2026-12-24). --set applies a setting to every
 frame (e.g. vpl_gather.hierarchical=false: SSBC's share of a frame with the full-resolution gather).
 Reported for every frame:
 
@@ -81,7 +82,12 @@ from mltools.tables import fmt, section, write_csv  # noqa: E402
 CORNELL = ROOT / "scenes" / "cornell_spot.json"
 # The integrators compared (frame name -> settings): brute force is the reference of the others.
 INTEGRATORS = {"hierarchical": {"ssbc.integrator": "hierarchical"},
-               "hierarchical_s2": {"ssbc.integrator": "hierarchical", "ssbc.scale": 2},
+               # ssbc.scale 2 with the upsample's rules before 2026-12-25 (every receiver on the pixel's surface,
+               # values within 25 % of each other), then the program's default (scale 4, coverage 0.5, no spread test)
+               "hierarchical_s2": {"ssbc.integrator": "hierarchical", "ssbc.scale": 2, "ssbc.scale_refine": 0.25,
+                                   "ssbc.scale_coverage": 1.0},
+               "hierarchical_s4": {"ssbc.integrator": "hierarchical", "ssbc.scale": 4, "ssbc.scale_refine": 1.0,
+                                   "ssbc.scale_coverage": 0.5},
                "hierarchical_nocull": {"ssbc.integrator": "hierarchical", "ssbc.cull": False},
                "brute": {"ssbc.integrator": "brute"}}
 FAST = [name for name in INTEGRATORS if name != "brute"]
@@ -130,7 +136,9 @@ def capture_script(cfg, size, count):
               {"name": "prime_on", "settings": {"vpl_sample.count": prime, "ssbc.iterations": 1,
                                                 "ssbc.integrator": "hierarchical"}},
               {"name": "prime_s2", "settings": {"vpl_sample.count": prime, "ssbc.iterations": 1,
-                                                "ssbc.integrator": "hierarchical", "ssbc.scale": 2}}]
+                                                "ssbc.integrator": "hierarchical", "ssbc.scale": 2}},
+              {"name": "prime_s4", "settings": {"vpl_sample.count": prime, "ssbc.iterations": 1,
+                                                "ssbc.integrator": "hierarchical", "ssbc.scale": 4}}]
     for integrator, variant in INTEGRATORS.items():
         for n in cfg["iterations"]:
             frames.append({"name": frame_name(integrator, n), "layers": ssbc_layers,
@@ -218,7 +226,8 @@ def plot(cfg, cost, path: Path) -> bool:
         return False
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     for count in cfg["counts"]:
-        for integrator, style in (("hierarchical", "o-"), ("hierarchical_s2", "^-"), ("hierarchical_nocull", "v:"),
+        for integrator, style in (("hierarchical", "o-"), ("hierarchical_s2", "^-"), ("hierarchical_s4", "D-"),
+                                  ("hierarchical_nocull", "v:"),
                                   ("brute", "s--")):
             rows = [c for c in cost if c["count"] == count and c["iterations"] == 0] + \
                    [c for c in cost if c["count"] == count and c["integrator"] == integrator]

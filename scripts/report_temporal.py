@@ -101,7 +101,7 @@ def run(a):
 
 def sequence(a, cfg, name, settings, work, keep):
     script = {"version": 1, "scene": str(SCENE),
-              "settings": {"render.size": list(cfg["size"]), **cfg["extra"], **settings},
+              "settings": {"render.size": list(cfg["size"]), "ssbc.iterations": 0, **cfg["extra"], **settings},
               "outputs": ["exr"], "layers": ["combined", "indirect"],
               "sequence": {"from": 0.0, "to": cfg["frames"] / FPS, "fps": FPS, "mp4": False}}
     summary, folder = run_capture(a.exe, script, name, work, keep)

@@ -119,6 +119,10 @@ inline Settings makeSettings(const Scene& scene, glm::ivec2 size,
   s.merge(scene.render);
   s.set("render.size", nlohmann::json::array({size.x, size.y}));
   if (!scene.render.has("vpl_gather.hierarchical")) s.set("vpl_gather.hierarchical", false);
+  // SSBC is on by default since 2026-12-25 (two iterations at ssbc.scale 4); the pass tests measure the gather and
+  // the other passes without it, and the SSBC tests at one receiver per pixel unless they set otherwise.
+  if (!scene.render.has("ssbc.iterations")) s.set("ssbc.iterations", 0);
+  if (!scene.render.has("ssbc.scale")) s.set("ssbc.scale", 1);
   for (const std::string& o : overrides) s.setFromString(o, "test");
   return s;
 }

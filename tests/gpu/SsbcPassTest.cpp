@@ -200,29 +200,55 @@ TEST_F(SsbcGpu, CullingChangesNoPixel) {
 }
 
 TEST_F(SsbcGpu, LowResolutionReceiversAgreeWithEveryPixel) {
-  // ssbc.scale 2 and 3 against scale 1 (same integrator, same frame otherwise): the compensation is smooth on each
-  // surface away from creases and steep along them, where the pixels integrate at themselves: the energy and
-  // most of the detail stay; no NaN.
+  // ssbc.scale 2 and 3 with the upsample's strict rules of before 2026-12-25 (every receiver on the pixel's
+  // surface, values within 25 %, no band), and 4 with the program's defaults (a pixel within one pixel of another
+  // surface integrates at itself, the others interpolate their receivers on their own surface), against scale 1
+  // (same integrator, same frame otherwise): the compensation is smooth on each surface away from creases and
+  // steep along them: the energy and most of the detail stay; no NaN. Scale 4 interpolates across 4 pixels: at
+  // 96×96 a block is large in the room and the linear interpolation of the compensation's convex fall-off from a
+  // crease overestimates it by ~5 % (+0.5 % at 256×256); measured below.
   const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
-  const glm::ivec2 size(96, 96);
-  auto render = [&](int scale) {
-    Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=256", "ssbc.iterations=2",
-                                                        "ssbc.scale=" + std::to_string(scale)}));
+  struct Case {
+    int scale;
+    glm::ivec2 size;
+    std::vector<std::string> rules;
+    double maxEnergyError, maxError;  // |energy ratio − 1| and relative L2 error against scale 1
+  };
+  const std::vector<std::string> strict = {"ssbc.scale_refine=0.25", "ssbc.scale_coverage=1", "ssbc.scale_band=0"};
+  // Measured: scale 2 0.015, 3 0.077 (96×96, strict); 4: energy 1.052, error 0.15 (96×96), 1.007, 0.15 (256×256).
+  const std::vector<Case> cases = {{2, {96, 96}, strict, 0.02, 0.03},
+                                   {3, {96, 96}, strict, 0.02, 0.12},
+                                   {4, {96, 96}, {}, 0.07, 0.2},
+                                   {4, {256, 256}, {}, 0.02, 0.2}};
+  auto render = [&](int scale, glm::ivec2 size, std::vector<std::string> rules) {
+    for (const std::string& s : {std::string("vpl_sample.count=256"), std::string("ssbc.iterations=2"),
+                                 "ssbc.scale=" + std::to_string(scale)})
+      rules.push_back(s);
+    Renderer renderer(scene, makeSettings(scene, size, rules));
     return renderLayers(renderer, scene.camera, {"compensation", "compensation_1", "compensation_2", "ssbc_samples"});
   };
-  const LayeredImage full = render(1);
-  for (int scale : {2, 3}) {
-    const LayeredImage low = render(scale);
+  std::map<int, LayeredImage> full;
+  for (const Case& k : cases) {
+    if (!full.count(k.size.x)) full.emplace(k.size.x, render(1, k.size, {}));
+    const LayeredImage low = render(k.scale, k.size, k.rules);
     for (const char* name : {"compensation_1", "compensation_2", "compensation", "ssbc_samples"})
       for (float v : layer(low, name).data) ASSERT_TRUE(std::isfinite(v)) << name;
-    for (const char* name : {"compensation_1", "compensation"}) {
-      const double ratio = sumOf(layer(low, name)) / sumOf(layer(full, name));
-      const double error = relativeL2(layer(low, name), layer(full, name));
-      std::printf("ssbc scale %d vs 1, %s: energy %.4f, relative L2 error %.4f\n", scale, name, ratio, error);
-      EXPECT_NEAR(ratio, 1.0, 0.02) << name << ", scale " << scale;
-      // 2 is the scale meant for use (0.019 measured at 96×96); 3 interpolates over 3 pixels (0.08).
-      EXPECT_LT(error, scale == 2 ? 0.03 : 0.12) << name << ", scale " << scale;
+    const std::string what = "scale " + std::to_string(k.scale) + " at " + std::to_string(k.size.x);
+    for (const char* name : {"compensation_1", "compensation_2", "compensation"}) {
+      const double ratio = sumOf(layer(low, name)) / sumOf(layer(full.at(k.size.x), name));
+      const double error = relativeL2(layer(low, name), layer(full.at(k.size.x), name));
+      std::printf("ssbc %s vs scale 1, %s: energy %.4f, relative L2 error %.4f\n", what.c_str(), name, ratio, error);
+      // The second iteration alone carries a tenth of the energy and gathers the creases' peaks: looser.
+      const double loose = std::string(name) == "compensation_2" ? 2.0 : 1.0;
+      EXPECT_NEAR(ratio, 1.0, loose * k.maxEnergyError) << name << ", " << what;
+      EXPECT_LT(error, loose * k.maxError) << name << ", " << what;
     }
+    // ssbc_samples B: 1 where the pixel integrated at itself.
+    const ImageLayer& stats = layer(low, "ssbc_samples");
+    double own = 0.0;
+    for (size_t i = 2; i < stats.data.size(); i += stats.channelCount()) own += stats.data[i];
+    std::printf("ssbc %s: %.4f of the pixels integrated at themselves\n", what.c_str(),
+                own / double(k.size.x * k.size.y));
   }
 }
 

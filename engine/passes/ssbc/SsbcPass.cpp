@@ -58,7 +58,7 @@ PassDescriptor SsbcPass::describe() {
 }
 
 void SsbcPass::registerSettings(PropertyRegistry& r) {
-  r.addInt("ssbc.iterations", 0, 0, kMaxIterations, "",
+  r.addInt("ssbc.iterations", 2, 0, kMaxIterations, "",
            "screen-space bias compensation: times the residual operator T_r is applied (0 = off)");
   r.addEnum("ssbc.integrator", "hierarchical", {"hierarchical", "brute"},
             "hierarchical over a G-buffer pyramid, or every pixel within the bounding radius (the reference)");
@@ -74,13 +74,20 @@ void SsbcPass::registerSettings(PropertyRegistry& r) {
              "fraction of its nearest view depth (a depth step; a slanted plane is smooth)");
   r.addFloat("ssbc.smooth_normal_tolerance_deg", 15.0, 0.0, 180.0, "deg",
              "hierarchical: ... or when a child's normal is farther than this from the node's mean normal");
-  r.addInt("ssbc.scale", 1, 1, 4, "pixels",
+  r.addInt("ssbc.scale", 4, 1, 4, "pixels",
            "s: integrate at one receiver per s×s pixel block and interpolate to the pixels on the same surface "
            "(ssbc.smooth_* tolerances); pixels no receiver shares a surface with integrate at themselves; 1 = every "
            "pixel");
-  r.addFloat("ssbc.scale_refine", 0.25, 0.0, 10.0, "",
+  r.addFloat("ssbc.scale_refine", 1.0, 0.0, 10.0, "",
              "ssbc.scale > 1: a pixel integrates at itself where its receivers' values differ by more than this "
-             "fraction of the largest (0: wherever they differ at all)");
+             "fraction of the largest (0: wherever they differ at all; 1 or more: never)");
+  r.addFloat("ssbc.scale_coverage", 0.5, 0.0, 1.0, "",
+             "ssbc.scale > 1: the share of a pixel's bilinear weight that its receivers on the pixel's own surface "
+             "must hold for it to be interpolated from them (renormalised); below it the pixel integrates at itself "
+             "(1: every receiver that weighs in must lie on the pixel's surface)");
+  r.addInt("ssbc.scale_band", 1, 0, 4, "pixels",
+           "ssbc.scale > 1: a pixel within this many pixels of another surface or of the background integrates at "
+           "itself (the compensation peaks along creases; 0: only the receivers decide)");
 }
 
 bool SsbcPass::needed(const Settings& s) {
@@ -326,6 +333,8 @@ void SsbcPass::execute(const FrameContext& c) {
                                                double(c.settings.getFloat("ssbc.smooth_normal_tolerance_deg"))))));
       mUpsample.set("uDepthTolerance", c.settings.getFloat("ssbc.smooth_depth_tolerance"));
       mUpsample.set("uRefine", c.settings.getFloat("ssbc.scale_refine"));
+  mUpsample.set("uCoverage", c.settings.getFloat("ssbc.scale_coverage"));
+  mUpsample.set("uBand", c.settings.getInt("ssbc.scale_band"));
       mUpsample.set("uListWidth", mSize.x);
       mUpsample.set("uIteration", k);
       mLowColour.bind(ML_UNIT_SOURCE_2);

@@ -3,10 +3,13 @@
 // (before ρ/π) of the 2×2 nearest low-resolution receivers that lie on its own surface (normal within
 // ssbc.smooth_normal_tolerance_deg of the pixel's, position within ssbc.smooth_depth_tolerance × its view depth of
 // the pixel's tangent plane), with tent weights from their actual offsets (bilinear on the regular grid), then
-// multiplies by its own ρ/π. A pixel integrates at itself, as scale 1 does, where a receiver that would weigh in
-// lies on another surface or is missing, or where the receivers' values differ by more than ssbc.scale_refine of
-// the largest (the compensation is concentrated in steep bands along creases). The heat map takes the nearest
-// receiver's statistics (or the pixel's own, B = 1).
+// multiplies by its own ρ/π. A pixel integrates at itself, as scale 1 does, where a pixel within ssbc.scale_band
+// pixels of it lies on another surface or sees nothing (the compensation peaks at a crease, and the second
+// iteration gathers that peak: extrapolated from receivers farther away it loses a tenth to half of its energy),
+// where the receivers on its surface hold less than ssbc.scale_coverage of its bilinear weight on the regular grid
+// (the others lie on another surface or are missing; 1: wherever one of them does), or where the receivers'
+// values differ by more than ssbc.scale_refine of the largest. The heat map takes the nearest receiver's
+// statistics (or the pixel's own, B = 1).
 #include "passes/ssbc/integrate.glsl"
 #include "passes/ssbc/receiver.glsl"
 
@@ -16,6 +19,8 @@ uniform int uScale;
 uniform float uCosNormalTolerance;
 uniform float uDepthTolerance;
 uniform float uRefine;  // ssbc.scale_refine
+uniform float uCoverage;  // ssbc.scale_coverage
+uniform int uBand;        // ssbc.scale_band
 
 uniform int uListWidth;  // width of the compact target
 uniform int uIteration;
@@ -44,24 +49,24 @@ void main() {
   vec3 sum = vec3(0.0);
   float weight = 0.0, bestDistance = 1e30;
   vec4 stats = vec4(0.0);
-  bool complete = true;  // every receiver with a weight lies on the pixel's surface
+  float missing = 0.0;  // bilinear weight on the regular grid of the receivers not on the pixel's surface
   float lo = 1e30, hi = 0.0;
   for (int c = 0; c < 4; ++c) {
     ivec2 q = q0 + ivec2(c & 1, c >> 1);
     if (any(greaterThanEqual(q, low))) continue;  // past the image's last block
     // The tent of the block's regular receiver position: a block that weighs in there must have a usable receiver.
     vec2 regular = vec2(q * uScale - pixel) / float(uScale);
-    bool weighs = max(1.0 - abs(regular.x), 0.0) * max(1.0 - abs(regular.y), 0.0) > 0.0;
+    float regularWeight = max(1.0 - abs(regular.x), 0.0) * max(1.0 - abs(regular.y), 0.0);
     ivec2 r = ssbcReceiver(q, uScale);
     vec2 offset = vec2(r - pixel) / float(uScale);
     float w = r.x < 0 ? 0.0 : max(1.0 - abs(offset.x), 0.0) * max(1.0 - abs(offset.y), 0.0);
     if (w <= 0.0) {
-      complete = complete && !weighs;
+      missing += regularWeight;
       continue;
     }
     vec3 xr = texelFetch(uPosition, r, 0).xyz, nr = texelFetch(uNormal, r, 0).xyz;
     if (dot(n, nr) < uCosNormalTolerance || abs(dot(n, xr - x)) > tolerance) {
-      complete = false;
+      missing += regularWeight;
       continue;
     }
     vec3 value = texelFetch(uLowRadiance, q, 0).rgb;
@@ -77,9 +82,20 @@ void main() {
     }
   }
   vec3 albedo = texelFetch(uAlbedo, pixel, 0).rgb;
-  // Interpolate only inside one surface and where the receivers agree to within uRefine of the largest (the
-  // compensation rises steeply toward creases: there every pixel integrates at itself).
-  if (weight > 0.0 && complete && hi - lo <= uRefine * hi) {
+  // Near another surface (a crease, a silhouette) or the background: at itself.
+  for (int dy = -uBand; dy <= uBand; ++dy) {
+    for (int dx = -uBand; dx <= uBand; ++dx) {
+      ivec2 q = clamp(pixel + ivec2(dx, dy), ivec2(0), uSize - 1);
+      vec4 pq = texelFetch(uPosition, q, 0);
+      if (pq.w == 0.0 || dot(n, texelFetch(uNormal, q, 0).xyz) < uCosNormalTolerance ||
+          abs(dot(n, pq.xyz - x)) > tolerance)
+        missing = 2.0;
+    }
+  }
+  // Interpolate (renormalised over the receivers on the pixel's surface) where those hold at least uCoverage of
+  // the weight, and where they agree to within uRefine of the largest (the compensation rises steeply toward
+  // creases). The regular weights sum to 1; the margin keeps uCoverage 1 exact against rounding.
+  if (weight > 0.0 && missing <= 1.0 - uCoverage + 1e-6 && hi - lo <= uRefine * hi) {
     oRadiance = vec4(albedo * (sum / weight), 1.0);
     oStats = stats;
     return;
