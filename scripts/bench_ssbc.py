@@ -85,9 +85,9 @@ INTEGRATORS = {"hierarchical": {"ssbc.integrator": "hierarchical"},
                # ssbc.scale 2 with the upsample's rules before 2026-12-25 (every receiver on the pixel's surface,
                # values within 25 % of each other), then the program's default (scale 4, coverage 0.5, no spread test)
                "hierarchical_s2": {"ssbc.integrator": "hierarchical", "ssbc.scale": 2, "ssbc.scale_refine": 0.25,
-                                   "ssbc.scale_coverage": 1.0},
+                                   "ssbc.scale_coverage": 1.0, "ssbc.scale_band": 0},
                "hierarchical_s4": {"ssbc.integrator": "hierarchical", "ssbc.scale": 4, "ssbc.scale_refine": 1.0,
-                                   "ssbc.scale_coverage": 0.5},
+                                   "ssbc.scale_coverage": 0.5, "ssbc.scale_band": 1},
                "hierarchical_nocull": {"ssbc.integrator": "hierarchical", "ssbc.cull": False},
                "brute": {"ssbc.integrator": "brute"}}
 FAST = [name for name in INTEGRATORS if name != "brute"]
@@ -289,7 +289,7 @@ def tables(cfg, cost, accuracy, noise, covered, order):
           ["VPLs", "frame", "total"] + passes,
           [[c["count"], frame_name(c["integrator"], c["iterations"]), fmt(c["frame_ms"], 0)]
            + [fmt(c["passes"].get(p, float("nan")), 1) for p in passes] for c in cost])
-    table("Hierarchical (ssbc.scale 1 and 2) against brute force (the reference integrator), same frame otherwise",
+    table("Hierarchical (ssbc.scale 1, 2 and 4) against brute force (the reference integrator), same frame otherwise",
           ["VPLs", "integrator", "iterations", "rel. L2 ‖h − b‖/‖b‖", "energy Σh / Σb", "Σ comp / Σ residual: hier.",
            "brute", "ssbc time brute / hier.", "samples brute / hier. (it 1)"],
           [[a["count"], a["integrator"], a["iterations"], fmt(a["rel_l2"], kind="e"), fmt(a["energy"], 4), fmt(a["recovered_h"], 4),

@@ -125,6 +125,11 @@ void Buffer::update(size_t offset, size_t bytes, const void* data) {
   if (offset + bytes > mSize) throw RuntimeError("buffer update out of range");
   glNamedBufferSubData(mId, GLintptr(offset), GLsizeiptr(bytes), data);
 }
+void Buffer::clearToZero() {
+  if (mId == 0) return;
+  const GLuint zero = 0;
+  glClearNamedBufferData(mId, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+}
 void Buffer::read(size_t offset, size_t bytes, void* out) const {
   glGetNamedBufferSubData(mId, GLintptr(offset), GLsizeiptr(bytes), out);
 }

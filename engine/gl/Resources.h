@@ -23,6 +23,8 @@ class Buffer {
   Buffer& operator=(const Buffer&) = delete;
 
   void update(size_t offset, size_t bytes, const void* data);
+  // Sets every byte to zero (on the GPU).
+  void clearToZero();
   void read(size_t offset, size_t bytes, void* out) const;
   // GPU-side copy of `bytes` from `source` at `sourceOffset` to this buffer at `offset`.
   void copyFrom(const Buffer& source, size_t sourceOffset, size_t offset, size_t bytes);

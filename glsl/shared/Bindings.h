@@ -72,6 +72,9 @@
 #define ML_GATHER_LIST_LEVELS 8          // counts at the head of the list
 #define ML_BINDING_SSBC_LIST 5           // SSBO (ssbc.scale > 1; the gather's list binding, another pass): per
                                          // iteration the count of pixels that integrate at themselves, then them
+#define ML_BINDING_SSBC_PATCH_INDEX 16  // SSBO (ssbc.iterations > 1, hierarchical): per receiver slot where its
+                                         // patches of the first iteration lie in the pool (base, count | valid)
+#define ML_BINDING_SSBC_PATCH_POOL 17   // SSBO: a counter, then (node | level, weight) per patch
 #define ML_UNIT_SSBC_AREA 22      // Σ dA·position, Σ dA
 #define ML_UNIT_SSBC_NORMAL 23    // Σ dA·normal, bounding radius
 #define ML_UNIT_SSBC_SHAPE 24     // min/max view depth, smooth flag, covered pixels

@@ -138,6 +138,9 @@ void SsbcPass::setup(const FrameContext& c) {
   const int scale = c.settings.getInt("ssbc.scale");
   if (scale != mScale || size != mSize) {
     mScale = scale;
+    mPatchIndex = gl::Buffer();
+    mPatchPool = gl::Buffer();
+    mPatchPoolEntries = 0;
     if (scale > 1) {
       const glm::ivec2 low = (size + (scale - 1)) / scale;
       mLowColour = gl::Texture(gl::Format::RGBA32F, low.x, low.y, 0, gl::Filter::Nearest, "ssbc.low_colour");
@@ -211,7 +214,25 @@ void SsbcPass::setup(const FrameContext& c) {
                           : gl::Texture(gl::Format::RGBA32F, size.x, size.y, 0, gl::Filter::Nearest,
                                         "ssbc.stats_" + std::to_string(i + 1));
     }
+    mPatchIndex = gl::Buffer();
+    mPatchPool = gl::Buffer();
+    mPatchPoolEntries = 0;
   }
+  // Node coordinates are packed in 14 bits each (integrate.glsl).
+  setupPatches(c.settings.getInt("ssbc.iterations") > 1 && c.settings.getEnum("ssbc.integrator") == "hierarchical" &&
+               std::max(mPyramidSize.x, mPyramidSize.y) <= (1 << 14));
+}
+
+void SsbcPass::setupPatches(bool wanted) {
+  if (!wanted || patchesReady()) return;
+  const glm::ivec2 low = mScale > 1 ? (mSize + (mScale - 1)) / mScale : glm::ivec2(0);
+  const size_t slots = size_t(low.x) * size_t(low.y) + size_t(mSize.x) * size_t(mSize.y);
+  // At most kMaxPoolEntries (64 MiB): every receiver reserves ML_SSBC_PATCH_CAP entries; those that find the pool
+  // full traverse again in the later iterations (the same result, at the traversal's cost).
+  constexpr size_t kMaxPoolEntries = size_t(8) << 20;
+  mPatchPoolEntries = uint32_t(std::min(slots * size_t(ML_SSBC_PATCH_CAP), kMaxPoolEntries));
+  mPatchIndex = gl::Buffer(slots * 2 * sizeof(uint32_t), nullptr, "ssbc.patch_index");
+  mPatchPool = gl::Buffer((4 + size_t(mPatchPoolEntries) * 2) * sizeof(uint32_t), nullptr, "ssbc.patch_pool");
 }
 
 void SsbcPass::setIntegrateUniforms(const FrameContext& c, gl::Program& p, float pixelSize, int scale) {
@@ -274,6 +295,21 @@ void SsbcPass::execute(const FrameContext& c) {
   }
   for (gl::Texture* t : {&mArea, &mNormal, &mShape}) t->setLevelRange(0, mLevels - 1);
 
+  // Later iterations replay the first one's patches (the traversal depends on the geometry only).
+  const bool patches = iterations > 1 && patchesReady() && c.settings.getEnum("ssbc.integrator") == "hierarchical";
+  if (patches) {
+    mPatchIndex.clearToZero();
+    const uint32_t zeros[4] = {};
+    mPatchPool.update(0, sizeof(zeros), zeros);
+    mPatchIndex.bindStorage(ML_BINDING_SSBC_PATCH_INDEX);
+    mPatchPool.bindStorage(ML_BINDING_SSBC_PATCH_POOL);
+  }
+  const glm::ivec2 low = mScale > 1 ? (mSize + (mScale - 1)) / mScale : glm::ivec2(0);
+  const unsigned pixelSlots = unsigned(low.x) * unsigned(low.y);
+  auto setPatchUniforms = [&](gl::Program& p, int k) {
+    p.set("uPatchMode", !patches ? ML_SSBC_PATCHES_OFF : k == 0 ? ML_SSBC_PATCHES_RECORD : ML_SSBC_PATCHES_REPLAY);
+    p.set("uPatchPoolSize", mPatchPoolEntries);
+  };
   for (int k = 0; k < iterations; ++k) {
     // The radiance pyramid of L_{k-1}: direct + bounded indirect first, then the previous iteration.
     mRadiance.setLevelRange(0, mLevels - 1);
@@ -316,6 +352,9 @@ void SsbcPass::execute(const FrameContext& c) {
       gl::setViewport(0, 0, mSize.x, mSize.y);
       mIntegrate.use();
       setIntegrateUniforms(c, mIntegrate, pixelSize, 1);
+      setPatchUniforms(mIntegrate, k);
+      mIntegrate.set("uSlotBase", 0u);
+      mIntegrate.set("uSlotWidth", unsigned(mSize.x));
       gl::drawFullscreenTriangle();
     } else {
       // At one receiver per block, then to the pixels.
@@ -323,6 +362,9 @@ void SsbcPass::execute(const FrameContext& c) {
       gl::setViewport(0, 0, mLowColour.width(), mLowColour.height());
       mIntegrate.use();
       setIntegrateUniforms(c, mIntegrate, pixelSize, mScale);
+      setPatchUniforms(mIntegrate, k);
+      mIntegrate.set("uSlotBase", 0u);
+      mIntegrate.set("uSlotWidth", unsigned(low.x));
       gl::drawFullscreenTriangle();
       mUpTarget.bind();
       gl::setViewport(0, 0, mSize.x, mSize.y);
@@ -348,6 +390,8 @@ void SsbcPass::execute(const FrameContext& c) {
       setIntegrateUniforms(c, mIntegrateList, pixelSize, 0);
       mIntegrateList.set("uListWidth", mSize.x);
       mIntegrateList.set("uIteration", k);
+      setPatchUniforms(mIntegrateList, k);
+      mIntegrateList.set("uSlotBase", pixelSlots);
       mArea.bind(ML_UNIT_SSBC_AREA);
       mNormal.bind(ML_UNIT_SSBC_NORMAL);
       gl::drawFullscreenTriangle();
@@ -360,6 +404,7 @@ void SsbcPass::execute(const FrameContext& c) {
       mCompactStats.bind(ML_UNIT_SSBC_NORMAL);
       gl::drawFullscreenTriangle();
     }
+    if (patches && k == 0) gl::memoryBarrier(gl::kBarrierStorage);  // the recorded patches, for the replays
   }
   for (int k = iterations; k < kMaxIterations; ++k) {
     const gl::Framebuffer& fb = iterationFramebuffer(c, k);

@@ -37,6 +37,9 @@ class SsbcPass final : public Pass {
   const gl::Framebuffer& iterationFramebuffer(const FrameContext& c, int iteration);
   // The uniforms of integrate.glsl, and uScale when scale > 0.
   void setIntegrateUniforms(const FrameContext& c, gl::Program& program, float pixelSize, int scale);
+  // Sizes the patch index and pool for this size and scale (when later iterations can replay them).
+  void setupPatches(bool wanted);
+  bool patchesReady() const { return mPatchPoolEntries > 0; }
   gl::Program mGeometry0, mGeometryReduce, mRadiance0, mRadianceReduce, mIntegrate, mUpsample, mIntegrateList,
       mScatter, mSum;
   // ssbc.scale > 1: one iteration's integral on the low-resolution grid (colour, statistics); the interpolated
@@ -45,6 +48,10 @@ class SsbcPass final : public Pass {
   gl::Texture mLowColour, mLowStats, mUpColour, mUpStats, mPlace, mCompactColour, mCompactStats;
   gl::Framebuffer mLowTarget, mUpTarget, mCompactTarget;
   gl::Buffer mList;
+  // The first iteration's patches per receiver slot, replayed by the later ones (shared/Ssbc.h): the index (one
+  // uvec2 per slot: the low-resolution grid's texels, then the pixels) and the pool (a counter, then entries).
+  gl::Buffer mPatchIndex, mPatchPool;
+  uint32_t mPatchPoolEntries = 0;
   int mScale = 1;
   gl::Texture mArea, mNormal, mShape, mRadiance;  // pyramids
   std::vector<gl::Framebuffer> mGeometryLevels, mRadianceLevels;

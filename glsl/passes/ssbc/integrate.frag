@@ -17,6 +17,8 @@ layout(location = 0) out vec4 oRadiance;  // rgb: L_k (W m⁻² sr⁻¹)
 layout(location = 1) out vec4 oStats;     // x: patches evaluated, y: 1 if the window was capped
 
 uniform int uScale;  // ssbc.scale
+uniform uint uSlotBase;   // the patch index slot of texel (0, 0); a row holds uSlotWidth
+uniform uint uSlotWidth;
 
 void main() {
   ivec2 t = ivec2(gl_FragCoord.xy);
@@ -25,7 +27,7 @@ void main() {
   ivec2 pixel = uScale == 1 ? t : ssbcReceiver(t, uScale);
   if (pixel.x < 0 || texelFetch(uPosition, pixel, 0).w == 0.0) return;  // background neither gives nor receives
   float samples, capped;
-  vec3 sum = ssbcIntegrate(pixel, samples, capped);
+  vec3 sum = ssbcIntegrate(pixel, uSlotBase + uint(t.y) * uSlotWidth + uint(t.x), samples, capped);
   vec3 albedo = uScale == 1 ? texelFetch(uAlbedo, pixel, 0).rgb : vec3(1.0);
   oRadiance = vec4(albedo * ML_INV_PI * sum, 1.0);
   oStats = vec4(samples, capped, 0.0, gSsbcVisits);

@@ -24,6 +24,30 @@ uniform int uLevels;          // levels of the pyramids
 uniform float uRefineRatio;   // a node is accepted when radius < this × (distance − radius)
 uniform int uCull;            // ssbc.cull: skip a node whose geometry term cannot exceed b (residualNodeBound)
 uniform ivec2 uSize;
+// The first iteration's patches (shared/Ssbc.h): uPatchMode ML_SSBC_PATCHES_RECORD stores each receiver's patches
+// at its slot, ML_SSBC_PATCHES_REPLAY sums them against the current radiance pyramid (bit-identical to traversing
+// again: the same weights in the same order).
+uniform int uPatchMode;
+uniform uint uPatchPoolSize;  // entries in the pool
+layout(std430, binding = ML_BINDING_SSBC_PATCH_INDEX) buffer SsbcPatchIndex { uvec2 uPatchIndex[]; };
+layout(std430, binding = ML_BINDING_SSBC_PATCH_POOL) buffer SsbcPatchPool {
+  uint uPatchCount;
+  uint uPatchPad[3];
+  uvec2 uPatches[];
+};
+uint gPatchBase = 0u, gPatchCount = 0u;
+bool gPatchRecord = false;
+
+// One patch: w = max(G − b, 0) of the node at (node, l), times its Σ dA·L; recorded when recording.
+vec3 ssbcPatch(ivec2 node, int l, float w) {
+  if (gPatchRecord) {
+    if (gPatchCount < uint(ML_SSBC_PATCH_CAP))
+      uPatches[gPatchBase + gPatchCount] =
+          uvec2(uint(node.x) | (uint(node.y) << 14) | (uint(l) << 28), floatBitsToUint(w));
+    ++gPatchCount;
+  }
+  return w * texelFetch(uRadiance, node, l).rgb;
+}
 
 int startLevel(int radius) {
   // The coarsest level whose nodes still split the window (2R + 1 pixels) into at most 4 per axis.
@@ -37,8 +61,31 @@ int startLevel(int radius) {
 float gSsbcVisits = 0.0;
 
 // The integral at a geometry pixel, before ρ_x/π; samples: patches evaluated; capped: 1 if the window was capped.
-vec3 ssbcIntegrate(ivec2 pixel, out float samples, out float capped) {
+// slot: the receiver's place in the patch index (uPatchMode).
+vec3 ssbcIntegrate(ivec2 pixel, uint slot, out float samples, out float capped) {
   gSsbcVisits = 0.0;
+  gPatchRecord = false;
+  if (uPatchMode == ML_SSBC_PATCHES_REPLAY) {
+    uvec2 record = uPatchIndex[slot];
+    if ((record.y & ML_SSBC_PATCH_VALID) != 0u) {
+      uint n = record.y & ~ML_SSBC_PATCH_VALID;
+      vec3 sum = vec3(0.0);
+      for (uint i = 0u; i < n; ++i) {
+        uvec2 e = uPatches[record.x + i];
+        ivec2 node = ivec2(int(e.x & 0x3fffu), int((e.x >> 14) & 0x3fffu));
+        sum += uintBitsToFloat(e.y) * texelFetch(uRadiance, node, int(e.x >> 28)).rgb;
+      }
+      samples = float(n);
+      capped = 0.0;
+      gSsbcVisits = float(n);
+      return sum;
+    }
+  }
+  if (uPatchMode == ML_SSBC_PATCHES_RECORD && uIntegrator == ML_SSBC_HIERARCHICAL) {
+    gPatchBase = atomicAdd(uPatchCount, uint(ML_SSBC_PATCH_CAP));
+    gPatchCount = 0u;
+    gPatchRecord = gPatchBase + uint(ML_SSBC_PATCH_CAP) <= uPatchPoolSize;
+  }
   vec4 position = texelFetch(uPosition, pixel, 0);
   vec3 gX = position.xyz;
   vec3 gN = texelFetch(uNormal, pixel, 0).xyz;
@@ -107,15 +154,14 @@ vec3 ssbcIntegrate(ivec2 pixel, out float samples, out float capped) {
                     vec4 ca = texelFetch(uArea, child, l - 1);
                     if (ca.w == 0.0) continue;
                     vec4 cn = texelFetch(uPatchNormal, child, l - 1);
-                    sum += residualGeometry(gX, gN, ca.xyz / ca.w, normalize(cn.xyz), uBound) *
-                           texelFetch(uRadiance, child, l - 1).rgb;
+                    sum += ssbcPatch(child, l - 1, residualGeometry(gX, gN, ca.xyz / ca.w, normalize(cn.xyz), uBound));
                     samples += 1.0;
                   }
                 }
                 refine = !coplanar && !take && !asChildren;
               }
               if (take) {
-                sum += residualGeometry(gX, gN, c, normalize(nr.xyz), uBound) * texelFetch(uRadiance, node, l).rgb;
+                sum += ssbcPatch(node, l, residualGeometry(gX, gN, c, normalize(nr.xyz), uBound));
                 samples += 1.0;
               }
             }
@@ -136,5 +182,8 @@ vec3 ssbcIntegrate(ivec2 pixel, out float samples, out float capped) {
       }
     }
   }
+  if (gPatchRecord)
+    uPatchIndex[slot] = gPatchCount <= uint(ML_SSBC_PATCH_CAP) ? uvec2(gPatchBase, gPatchCount | ML_SSBC_PATCH_VALID)
+                                                               : uvec2(0u);
   return sum;
 }

@@ -5,6 +5,7 @@
 
 uniform int uListWidth;
 uniform int uIteration;
+uniform uint uSlotBase;  // the patch index slot of pixel (0, 0); a row holds uSize.x
 
 layout(std430, binding = ML_BINDING_SSBC_LIST) readonly buffer SsbcList {
   uint uListCount[ML_SSBC_MAX_ITERATIONS];
@@ -23,7 +24,7 @@ void main() {
   uint entry = uListEntries[id];
   ivec2 pixel = ivec2(int(entry & 0xffffu), int(entry >> 16));
   float samples, capped;
-  vec3 sum = ssbcIntegrate(pixel, samples, capped);
+  vec3 sum = ssbcIntegrate(pixel, uSlotBase + uint(pixel.y) * uint(uSize.x) + uint(pixel.x), samples, capped);
   oRadiance = vec4(texelFetch(uAlbedo, pixel, 0).rgb * ML_INV_PI * sum, 1.0);
   oStats = vec4(samples, capped, 1.0, gSsbcVisits);  // B: integrated at the pixel itself
 }
