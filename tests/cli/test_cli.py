@@ -134,7 +134,7 @@ class Render(unittest.TestCase):
             self.assertEqual(s["resolution"], [64, 64])
             self.assertEqual([p["name"] for p in s["passes"]],
                              ["gbuffer", "light_shadow", "direct", "rsm", "vpl_sample", "shadow_exact", "vpl_gather",
-                              "composite", "tonemap", "vpl_overlay"])
+                              "ssbc", "composite", "tonemap", "vpl_overlay"])
             self.assertTrue(all(p["gpu_ms"] >= 0 for p in s["passes"]))
             self.assertIn("renderer", s["gl"])
             self.assertEqual(s["settings"]["render.size"], [64, 64])

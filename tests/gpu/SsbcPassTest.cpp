@@ -3,6 +3,8 @@
 // hard cases.
 #include "GpuTestUtil.h"
 #include "passes/common/ManyLightMath.h"
+#include "passes/ssbc/SsbcPass.h"
+#include "shared/Ssbc.h"
 #include "scene/SpotFalloff.h"
 #include "shared/Vpl.h"
 
@@ -196,6 +198,78 @@ TEST_F(SsbcGpu, CullingChangesNoPixel) {
     const double ratio = sumOf(layer(on, "ssbc_samples")) / sumOf(layer(off, "ssbc_samples"));
     std::printf("%s: patches evaluated with ssbc.cull / without: %.3f\n", what.c_str(), ratio);
     EXPECT_LE(ratio, k.maxSampleRatio) << what;
+  }
+}
+
+TEST_F(SsbcGpu, ReplayingTheFirstIterationsPatchesChangesNoPixel) {
+  // ssbc.replay: iterations 2 and 3 sum the patches recorded in iteration 1 instead of traversing again. The
+  // same weights in the same order: every iteration's compensation within float rounding of traversing (measured:
+  // bit-identical), with every receiver recorded, and with a pool too small for all of them (those left out
+  // traverse again), at every pixel (scale 1) and at one receiver per 4×4 block (scale 4, the default).
+  const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
+  struct Case {
+    std::vector<std::string> settings;
+    bool allRecorded;  // the pool holds every receiver
+  };
+  const std::vector<Case> cases = {
+      {{"ssbc.scale=1", "ssbc.iterations=2"}, true},
+      {{"ssbc.scale=4", "ssbc.iterations=3"}, true},
+      {{"ssbc.scale=1", "ssbc.iterations=2", "ssbc.patch_pool_mib=1"}, false},
+  };
+  const glm::ivec2 size(96, 96);
+  for (const Case& k : cases) {
+    std::string what;
+    for (const std::string& s : k.settings) what += s + " ";
+    auto render = [&](bool replay, SsbcPass::PatchStats* stats) {
+      std::vector<std::string> settings = k.settings;
+      settings.push_back("vpl_sample.count=128");
+      settings.push_back(std::string("ssbc.replay=") + (replay ? "true" : "false"));
+      Renderer renderer(scene, makeSettings(scene, size, settings));
+      LayeredImage image =
+          renderLayers(renderer, scene.camera,
+                       {"compensation", "compensation_1", "compensation_2", "ssbc_samples", "normal"});
+      const auto* pass = dynamic_cast<const SsbcPass*>(renderer.findPass("ssbc"));
+      EXPECT_NE(pass, nullptr);
+      if (pass && stats) *stats = pass->patchStats();
+      return image;
+    };
+    SsbcPass::PatchStats stats, off;
+    const LayeredImage on = render(true, &stats), traversed = render(false, &off);
+    EXPECT_EQ(off.recordedReceivers, 0u) << what << ": ssbc.replay=false recorded";
+    // Receivers: one per pixel that sees a surface (a normal; scale 1) or per block; each records unless it has
+    // more than ML_SSBC_PATCH_CAP patches (ssbc_samples R: iteration 1's patches, per pixel).
+    const ImageLayer &samples = layer(on, "ssbc_samples"), &normal = layer(on, "normal");
+    uint64_t covered = 0, overCap = 0;
+    for (size_t p = 0; p < size_t(size.x) * size_t(size.y); ++p) {
+      const float* n = &normal.data[p * normal.channelCount()];
+      if (n[0] != 0.0f || n[1] != 0.0f || n[2] != 0.0f) ++covered;
+      if (samples.data[p * samples.channelCount()] > float(ML_SSBC_PATCH_CAP)) ++overCap;
+    }
+    std::printf("ssbc.replay, %s: %llu receivers recorded, %llu patches (%.1f each), pool %llu of %llu entries "
+                "reserved; %llu pixels covered, %llu above the cap\n",
+                what.c_str(), (unsigned long long)stats.recordedReceivers, (unsigned long long)stats.recordedPatches,
+                double(stats.recordedPatches) / double(std::max<uint64_t>(stats.recordedReceivers, 1)),
+                (unsigned long long)stats.reservedEntries, (unsigned long long)stats.poolEntries,
+                (unsigned long long)covered, (unsigned long long)overCap);
+    EXPECT_GT(stats.recordedReceivers, 0u) << what << ": nothing was replayed (the test would prove nothing)";
+    if (k.allRecorded && k.settings[0] == "ssbc.scale=1") {
+      EXPECT_EQ(stats.recordedReceivers + overCap, covered) << what;
+    }
+    if (!k.allRecorded) {
+      EXPECT_LT(stats.recordedReceivers + overCap, covered) << what << ": the small pool held every receiver";
+      EXPECT_LE(stats.recordedReceivers * uint64_t(ML_SSBC_PATCH_CAP), stats.poolEntries) << what;
+    }
+    for (const char* name : {"compensation_1", "compensation_2", "compensation"}) {
+      const ImageLayer &a = layer(on, name), &b = layer(traversed, name);
+      double worst = 0.0, peak = 0.0;
+      for (size_t i = 0; i < a.data.size(); ++i) {
+        ASSERT_TRUE(std::isfinite(a.data[i])) << what << name;
+        worst = std::max(worst, std::abs(double(a.data[i]) - b.data[i]));
+        peak = std::max(peak, std::abs(double(b.data[i])));
+      }
+      EXPECT_GT(peak, 0.0) << what << name << ": nothing compensated";
+      EXPECT_LE(worst, 1e-6 * peak) << what << ": ssbc.replay changed " << name;
+    }
   }
 }
 

@@ -124,6 +124,9 @@ TEST(RenderGraph, BuiltinFramesModelOnlyWhatTheSceneNeeds) {
   const Scene lit = loadScene(std::filesystem::path(ML_SOURCE_DIR) / "scenes" / "cornell_spot.json", builtinProperties());
   Settings s = lit.render;
   EXPECT_EQ(buildFrameGraph(builtinPasses(), lit, s).key(),
+            "gbuffer,light_shadow,direct,rsm,vpl_sample,shadow_exact,vpl_gather,ssbc,composite,tonemap,vpl_overlay");
+  s.set("ssbc.iterations", 0);  // off
+  EXPECT_EQ(buildFrameGraph(builtinPasses(), lit, s).key(),
             "gbuffer,light_shadow,direct,rsm,vpl_sample,shadow_exact,vpl_gather,composite,tonemap,vpl_overlay");
   s.set("vpl_gather.visibility", "ism");
   s.set("ssbc.iterations", 2);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "gl/State.h"
 #include "passes/common/Predicates.h"
@@ -85,6 +86,13 @@ void SsbcPass::registerSettings(PropertyRegistry& r) {
              "ssbc.scale > 1: the share of a pixel's bilinear weight that its receivers on the pixel's own surface "
              "must hold for it to be interpolated from them (renormalised); below it the pixel integrates at itself "
              "(1: every receiver that weighs in must lie on the pixel's surface)");
+  r.addBool("ssbc.replay", true,
+            "hierarchical, ssbc.iterations > 1: the iterations after the first sum the first one's recorded patches "
+            "(node, level, weight) against the new radiance pyramid instead of traversing again (the traversal "
+            "depends on the geometry only); changes no pixel, only saves work");
+  r.addInt("ssbc.patch_pool_mib", 64, 1, 1024, "MiB",
+           "ssbc.replay: the pool the patches are recorded in (8 bytes a patch, 256 reserved per receiver); "
+           "receivers that find it full, or have more than 256 patches, traverse again");
   r.addInt("ssbc.scale_band", 1, 0, 4, "pixels",
            "ssbc.scale > 1: a pixel within this many pixels of another surface or of the background integrates at "
            "itself (the compensation peaks along creases; 0: only the receivers decide)");
@@ -219,20 +227,48 @@ void SsbcPass::setup(const FrameContext& c) {
     mPatchPoolEntries = 0;
   }
   // Node coordinates are packed in 14 bits each (integrate.glsl).
-  setupPatches(c.settings.getInt("ssbc.iterations") > 1 && c.settings.getEnum("ssbc.integrator") == "hierarchical" &&
-               std::max(mPyramidSize.x, mPyramidSize.y) <= (1 << 14));
+  const bool replay = c.settings.getBool("ssbc.replay") && c.settings.getInt("ssbc.iterations") > 1 &&
+                      c.settings.getEnum("ssbc.integrator") == "hierarchical" &&
+                      std::max(mPyramidSize.x, mPyramidSize.y) <= (1 << 14);
+  const size_t poolBytes = size_t(c.settings.getInt("ssbc.patch_pool_mib")) << 20;
+  if (poolBytes != mPatchPoolBytes) {
+    mPatchIndex = gl::Buffer();
+    mPatchPool = gl::Buffer();
+    mPatchPoolEntries = 0;
+    mPatchPoolBytes = poolBytes;
+  }
+  setupPatches(replay);
 }
 
 void SsbcPass::setupPatches(bool wanted) {
   if (!wanted || patchesReady()) return;
   const glm::ivec2 low = mScale > 1 ? (mSize + (mScale - 1)) / mScale : glm::ivec2(0);
   const size_t slots = size_t(low.x) * size_t(low.y) + size_t(mSize.x) * size_t(mSize.y);
-  // At most kMaxPoolEntries (64 MiB): every receiver reserves ML_SSBC_PATCH_CAP entries; those that find the pool
-  // full traverse again in the later iterations (the same result, at the traversal's cost).
-  constexpr size_t kMaxPoolEntries = size_t(8) << 20;
-  mPatchPoolEntries = uint32_t(std::min(slots * size_t(ML_SSBC_PATCH_CAP), kMaxPoolEntries));
+  // The pool's counter is a 32-bit uint that every receiver advances by ML_SSBC_PATCH_CAP, full or not.
+  if (slots * size_t(ML_SSBC_PATCH_CAP) >= (size_t(1) << 32) - size_t(ML_SSBC_PATCH_CAP)) return;
+  // At most ssbc.patch_pool_mib: every receiver reserves ML_SSBC_PATCH_CAP entries; those that find the pool full
+  // traverse again in the later iterations (the same result, at the traversal's cost).
+  const size_t maxEntries = std::min(mPatchPoolBytes / (2 * sizeof(uint32_t)), size_t(1) << 31);
+  mPatchPoolEntries = uint32_t(std::min(slots * size_t(ML_SSBC_PATCH_CAP), maxEntries));
   mPatchIndex = gl::Buffer(slots * 2 * sizeof(uint32_t), nullptr, "ssbc.patch_index");
   mPatchPool = gl::Buffer((4 + size_t(mPatchPoolEntries) * 2) * sizeof(uint32_t), nullptr, "ssbc.patch_pool");
+}
+
+SsbcPass::PatchStats SsbcPass::patchStats() const {
+  PatchStats st;
+  if (!mPatchesUsed || !patchesReady()) return st;
+  uint32_t counter = 0;
+  mPatchPool.read(0, sizeof(counter), &counter);
+  st.reservedEntries = counter;
+  st.poolEntries = mPatchPoolEntries;
+  std::vector<uint32_t> index(mPatchIndex.size() / sizeof(uint32_t));
+  mPatchIndex.read(0, mPatchIndex.size(), index.data());
+  for (size_t i = 1; i < index.size(); i += 2)
+    if (index[i] & ML_SSBC_PATCH_VALID) {
+      ++st.recordedReceivers;
+      st.recordedPatches += index[i] & ~ML_SSBC_PATCH_VALID;
+    }
+  return st;
 }
 
 void SsbcPass::setIntegrateUniforms(const FrameContext& c, gl::Program& p, float pixelSize, int scale) {
@@ -296,7 +332,9 @@ void SsbcPass::execute(const FrameContext& c) {
   for (gl::Texture* t : {&mArea, &mNormal, &mShape}) t->setLevelRange(0, mLevels - 1);
 
   // Later iterations replay the first one's patches (the traversal depends on the geometry only).
-  const bool patches = iterations > 1 && patchesReady() && c.settings.getEnum("ssbc.integrator") == "hierarchical";
+  const bool patches = iterations > 1 && patchesReady() && c.settings.getBool("ssbc.replay") &&
+                       c.settings.getEnum("ssbc.integrator") == "hierarchical";
+  mPatchesUsed = patches;
   if (patches) {
     mPatchIndex.clearToZero();
     const uint32_t zeros[4] = {};

@@ -6,6 +6,7 @@
 // Reads the G-buffer, direct.radiance and vpl_gather.indirect; writes ssbc.compensation (EXR layer
 // "compensation"), ssbc.iteration_1/2 ("compensation_1", "compensation_2") and ssbc.samples ("ssbc_samples").
 #include <array>
+#include <cstdint>
 
 #include "gl/Program.h"
 #include "passes/Pass.h"
@@ -27,6 +28,14 @@ class SsbcPass final : public Pass {
 
   static constexpr int kMaxIterations = ML_SSBC_MAX_ITERATIONS;
 
+  // The last frame's patch recording (ssbc.replay; reads GPU buffers back, for tests and diagnostics): receivers
+  // whose patches were recorded and replayed, their patches, and the pool's reserved and total entries. All zero
+  // when the frame did not record.
+  struct PatchStats {
+    uint64_t recordedReceivers = 0, recordedPatches = 0, reservedEntries = 0, poolEntries = 0;
+  };
+  PatchStats patchStats() const;
+
  private:
   static constexpr int kPublishedIterations = 2;  // ssbc.iteration_1 and _2 (layers compensation_1, _2)
   struct Target {
@@ -40,6 +49,8 @@ class SsbcPass final : public Pass {
   // Sizes the patch index and pool for this size and scale (when later iterations can replay them).
   void setupPatches(bool wanted);
   bool patchesReady() const { return mPatchPoolEntries > 0; }
+  bool mPatchesUsed = false;
+  size_t mPatchPoolBytes = 0;
   gl::Program mGeometry0, mGeometryReduce, mRadiance0, mRadianceReduce, mIntegrate, mUpsample, mIntegrateList,
       mScatter, mSum;
   // ssbc.scale > 1: one iteration's integral on the low-resolution grid (colour, statistics); the interpolated
