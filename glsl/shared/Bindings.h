@@ -69,6 +69,8 @@
 #define ML_UNIT_GATHER_NEED 24           // where a level is shaded: the texel's place in the compact target; R < 0: not
 #define ML_BINDING_GATHER_CULL 4         // SSBO: per tile, one bit per VPL slot that may light it
 #define ML_BINDING_GATHER_LIST 5         // SSBO: per level the count of texels to shade, then their coordinates
+#define ML_COMPACT_BLOCK 4  // work lists' compact targets: 4×4 fragment blocks of consecutive entries
+                            // (common/compact.glsl); their width and height are multiples of it
 #define ML_GATHER_LIST_LEVELS 8          // counts at the head of the list
 #define ML_BINDING_SSBC_LIST 5           // SSBO (ssbc.scale > 1; the gather's list binding, another pass): per
                                          // iteration the count of pixels that integrate at themselves, then them

@@ -168,8 +168,12 @@ void SsbcPass::setup(const FrameContext& c) {
       mUpTarget.attach(mUpStats, 1);
       mUpTarget.attach(mPlace, 2);
       mUpTarget.finish(3, "ssbc interpolated");
-      mCompactColour = full(gl::Format::RGBA32F, "ssbc.compact");
-      mCompactStats = full(gl::Format::RGBA32F, "ssbc.compact_stats");
+      // 4×4 blocks of consecutive list entries (common/compact.glsl).
+      const glm::ivec2 compact{roundUp(size.x, ML_COMPACT_BLOCK), roundUp(size.y, ML_COMPACT_BLOCK)};
+      mCompactColour =
+          gl::Texture(gl::Format::RGBA32F, compact.x, compact.y, 0, gl::Filter::Nearest, "ssbc.compact");
+      mCompactStats =
+          gl::Texture(gl::Format::RGBA32F, compact.x, compact.y, 0, gl::Filter::Nearest, "ssbc.compact_stats");
       mCompactTarget = gl::Framebuffer("ssbc compact");
       mCompactTarget.attach(mCompactColour, 0);
       mCompactTarget.attach(mCompactStats, 1);
@@ -413,9 +417,9 @@ void SsbcPass::execute(const FrameContext& c) {
                                                double(c.settings.getFloat("ssbc.smooth_normal_tolerance_deg"))))));
       mUpsample.set("uDepthTolerance", c.settings.getFloat("ssbc.smooth_depth_tolerance"));
       mUpsample.set("uRefine", c.settings.getFloat("ssbc.scale_refine"));
-  mUpsample.set("uCoverage", c.settings.getFloat("ssbc.scale_coverage"));
-  mUpsample.set("uBand", c.settings.getInt("ssbc.scale_band"));
-      mUpsample.set("uListWidth", mSize.x);
+      mUpsample.set("uCoverage", c.settings.getFloat("ssbc.scale_coverage"));
+      mUpsample.set("uBand", c.settings.getInt("ssbc.scale_band"));
+      mUpsample.set("uListWidth", mCompactColour.width());
       mUpsample.set("uIteration", k);
       mLowColour.bind(ML_UNIT_SOURCE_2);
       mLowStats.bind(ML_UNIT_SSBC_INPUT);
@@ -424,9 +428,10 @@ void SsbcPass::execute(const FrameContext& c) {
       gl::memoryBarrier(gl::kBarrierStorage);
       // The listed pixels, each at itself, in as many rows of the compact target as could be needed.
       mCompactTarget.bind();
+      gl::setViewport(0, 0, mCompactColour.width(), mCompactColour.height());
       mIntegrateList.use();
       setIntegrateUniforms(c, mIntegrateList, pixelSize, 0);
-      mIntegrateList.set("uListWidth", mSize.x);
+      mIntegrateList.set("uListWidth", mCompactColour.width());
       mIntegrateList.set("uIteration", k);
       setPatchUniforms(mIntegrateList, k);
       mIntegrateList.set("uSlotBase", pixelSlots);
@@ -434,6 +439,7 @@ void SsbcPass::execute(const FrameContext& c) {
       mNormal.bind(ML_UNIT_SSBC_NORMAL);
       gl::drawFullscreenTriangle();
       iterationFramebuffer(c, k).bind();
+      gl::setViewport(0, 0, mSize.x, mSize.y);
       mScatter.use();
       mUpColour.bind(ML_UNIT_SOURCE);
       mUpStats.bind(ML_UNIT_SOURCE_2);

@@ -68,6 +68,8 @@ void GatherHierarchy::resize(glm::ivec2 size, int top, bool blur) {
   mHasBlur = blur;
   const int multiple = 1 << top;
   mPadded = {roundUpTo(size.x, multiple), roundUpTo(size.y, multiple)};
+  // The compact target of the work lists: 4×4 blocks of consecutive entries (common/compact.glsl).
+  mCompactSize = {roundUpTo(mPadded.x, ML_COMPACT_BLOCK), roundUpTo(mPadded.y, ML_COMPACT_BLOCK)};
   const int levels = top + 1;
   auto pyramid = [&](gl::Format f, const std::string& label) {
     return gl::Texture::createMipmapped2D(f, mPadded.x, mPadded.y, levels, "vpl_gather.hierarchy." + label);
@@ -85,7 +87,7 @@ void GatherHierarchy::resize(glm::ivec2 size, int top, bool blur) {
   }
   mCompactTarget = gl::Framebuffer("vpl_gather compact");
   for (int i = 0; i < 3; ++i) {
-    mCompact[i] = gl::Texture(gl::Format::RGBA32F, mPadded.x, mPadded.y, 0, gl::Filter::Nearest,
+    mCompact[i] = gl::Texture(gl::Format::RGBA32F, mCompactSize.x, mCompactSize.y, 0, gl::Filter::Nearest,
                               std::string("vpl_gather.hierarchy.compact_") + names[i]);
     mCompactTarget.attach(mCompact[i], i);
   }
@@ -161,7 +163,7 @@ void GatherHierarchy::needLevel(const FrameContext&, int l, int blurRadius) {
   mNeedFlags.set("uTop", mTop);
   mNeedFlags.set("uLevel", l);
   mNeedFlags.set("uRadius", (l > 0 ? 1 : 0) + blurRadius);
-  mNeedFlags.set("uListWidth", mPadded.x);
+  mNeedFlags.set("uListWidth", mCompactSize.x);
   mList.bindStorage(ML_BINDING_GATHER_LIST);
   mNeedLevels[size_t(l)].bind();
   gl::setViewport(0, 0, mPadded.x >> l, mPadded.y >> l);
@@ -197,11 +199,12 @@ void GatherHierarchy::bindGatherLevel(int l, gl::Program& gather) const {
   mPosition.bind(ML_UNIT_GBUFFER_POSITION);
   mNormal.bind(ML_UNIT_GBUFFER_NORMAL);
   mList.bindStorage(ML_BINDING_GATHER_LIST);
-  gather.set("uListWidth", mPadded.x);
+  gather.set("uListWidth", mCompactSize.x);
   mCompactTarget.bind();
-  // Enough rows of the compact target for every texel of the level; fragments past the list's count return.
-  const long texels = long(mPadded.x >> l) * long(mPadded.y >> l);
-  gl::setViewport(0, 0, mPadded.x, int((texels + mPadded.x - 1) / mPadded.x));
+  // Enough rows of blocks of the compact target for every texel of the level; fragments past the list's count
+  // return.
+  const long texels = long(mPadded.x >> l) * long(mPadded.y >> l), perRow = long(mCompactSize.x) * ML_COMPACT_BLOCK;
+  gl::setViewport(0, 0, mCompactSize.x, int((texels + perRow - 1) / perRow) * ML_COMPACT_BLOCK);
 }
 
 void GatherHierarchy::scatterLevel(int l) {

@@ -60,7 +60,7 @@ class GatherHierarchy {
   // Binds the level pyramids (mean position, normal, smooth flags) and the shaded sums (raw, or blurred with
   // interleaving) at the hierarchy passes' units; returns the sums.
   const gl::Texture* bindLevelSources(bool blurred) const;
-  glm::ivec2 mSize{0}, mPadded{0};
+  glm::ivec2 mSize{0}, mPadded{0}, mCompactSize{0};
   int mTop = -1;
   bool mHasBlur = false;
   gl::Texture mPosition, mNormal, mSmooth, mNeed, mFinal, mRaw[3], mBlurred[3], mCompact[3],

@@ -1,6 +1,7 @@
 #version 450 core
 // ssbc.scale > 1: the pixels upsample.frag could not interpolate integrate at themselves, as integrate.frag does at
 // scale 1; fragment i of the compact target takes entry i of the iteration's list (the rest return).
+#include "common/compact.glsl"
 #include "passes/ssbc/integrate.glsl"
 
 uniform int uListWidth;
@@ -19,7 +20,7 @@ void main() {
   ivec2 t = ivec2(gl_FragCoord.xy);
   oRadiance = vec4(0.0, 0.0, 0.0, 1.0);
   oStats = vec4(0.0);
-  uint id = uint(t.y) * uint(uListWidth) + uint(t.x);
+  uint id = compactIndex(t, uListWidth);
   if (id >= uListCount[uIteration]) return;
   uint entry = uListEntries[id];
   ivec2 pixel = ivec2(int(entry & 0xffffu), int(entry >> 16));

@@ -10,6 +10,7 @@
 // (the others lie on another surface or are missing; 1: wherever one of them does), or where the receivers'
 // values differ by more than ssbc.scale_refine of the largest. The heat map takes the nearest receiver's
 // statistics (or the pixel's own, B = 1).
+#include "common/compact.glsl"
 #include "passes/ssbc/integrate.glsl"
 #include "passes/ssbc/receiver.glsl"
 
@@ -104,5 +105,5 @@ void main() {
   // it would hold up every pixel that shares its SIMD group), then put in place by scatter.frag.
   uint i = atomicAdd(uListCount[uIteration], 1u);
   uListEntries[i] = uint(pixel.x) | (uint(pixel.y) << 16);
-  oPlace = vec4(float(i % uint(uListWidth)), float(i / uint(uListWidth)), 0.0, 1.0);
+  oPlace = vec4(vec2(compactPlace(i, uListWidth)), 0.0, 1.0);
 }

@@ -10,6 +10,7 @@
 // texels hier_need.frag listed, at the block's mean position and normal, into a compact target (fragment i of the
 // target shades the list's entry i; hier_scatter.frag puts the results back in place). Culling: the loop visits only the slots
 // cull.comp kept for the texel's 16×16-pixel tile, in the same order (skipped slots add exactly zero).
+#include "common/compact.glsl"
 #include "common/frame.glsl"
 #include "common/vpl_light.glsl"
 #include "common/vpl_visibility.glsl"
@@ -83,7 +84,7 @@ void main() {
   oResidual = vec4(0.0);
   oEmitter = vec4(0.0);
   if (uHierarchical != 0) {
-    uint id = uint(pixel.y) * uint(uListWidth) + uint(pixel.x);
+    uint id = compactIndex(pixel, uListWidth);
     if (id >= uListCount[uLevel]) return;
     uint entry = uListEntries[id];
     pixel = ivec2(int(entry & 0xffffu), int(entry >> 16));

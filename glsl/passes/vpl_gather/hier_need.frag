@@ -5,6 +5,7 @@
 // the bilinear upsampling at l >= 1, 0 at level 0, plus k/2 for interleaved sampling's blur. A needed texel is
 // appended to the level's work list (the gather then runs over the list, every fragment busy, instead of over the
 // level with most fragments idle) and its place in the compact target is written here for hier_scatter.frag.
+#include "common/compact.glsl"
 #include "passes/vpl_gather/hierarchy.glsl"
 #include "shared/Bindings.h"
 
@@ -41,5 +42,5 @@ void main() {
   if (!needed) return;
   uint i = atomicAdd(uListCount[uLevel], 1u);
   uListEntries[i] = uint(t.x) | (uint(t.y) << 16);
-  oNeed = vec4(float(i % uint(uListWidth)), float(i / uint(uListWidth)), 0.0, 1.0);
+  oNeed = vec4(vec2(compactPlace(i, uListWidth)), 0.0, 1.0);
 }
