@@ -8,7 +8,9 @@ Runs, one after the other, with the renderer's default GL platform (EGL picks th
   * scripts/bench_gather.py  at 512x512 and 1024x1024, 1024 and 4096 VPLs, 5 rounds (brute force, culling,
                              hierarchical shading, both: time, speed-up, error against brute force);
   * scripts/bench_ssbc.py    at 512x512, 5 timed frames per configuration (SSBC's cost against the gather, the
-                             hierarchical and ssbc.scale 2 integrators against brute force);
+                             hierarchical integrator at ssbc.scale 1, 2 and 4 against brute force);
+  * scripts/bench_frame.py   at 512x512, 5 rounds: the whole default frame against the brute-force frame, both
+                             against the stored Mitsuba reference;
   * scripts/bench_motion.py  at 512x512: the frame pass by pass when the camera, the light or an object moves
                              (render.incremental) against every pass every frame.
 
@@ -35,17 +37,19 @@ FULL = [
     ("gather_512", "bench_gather.py", ["--size", "512x512", "--counts", "1024,4096", "--repeats", "5"]),
     ("gather_1024", "bench_gather.py", ["--size", "1024x1024", "--counts", "1024,4096", "--repeats", "5"]),
     ("ssbc_512", "bench_ssbc.py", ["--size", "512x512", "--frames", "5"]),
+    ("frame_512", "bench_frame.py", ["--size", "512x512", "--repeats", "5"]),
     ("motion_512", "bench_motion.py", ["--size", "512x512"]),
 ]
 QUICK = [
     ("gather_quick", "bench_gather.py", ["--quick"]),
     ("ssbc_quick", "bench_ssbc.py", ["--quick"]),
+    ("frame_quick", "bench_frame.py", ["--quick"]),
     ("motion_quick", "bench_motion.py", ["--quick"]),
 ]
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="the gather, SSBC and motion benchmarks in one run (for a real GPU)")
+    ap = argparse.ArgumentParser(description="the gather, SSBC, whole-frame and motion benchmarks in one run (for a real GPU)")
     ap.add_argument("-o", "--output", required=True, metavar="DIR")
     ap.add_argument("--exe", default=str(DEFAULT_EXE))
     ap.add_argument("--quick", action="store_true", help="the benchmarks' smoke tests (tiny images)")

@@ -66,6 +66,6 @@ set_tests_properties(cli.Mltools PROPERTIES LABELS cli TIMEOUT 60)
 # Every scripts/NAME.py --help, started with the system python, finds the venv itself.
 ml_add_venv_test(cli.ScriptsHelp cli 120 ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mltools.py ScriptsHelp)
 
-# The GPU benchmark's one command (scripts/bench_gpu.py --quick: its three benchmarks' smoke tests, one report).
+# The GPU benchmark's one command (scripts/bench_gpu.py --quick: its four benchmarks' smoke tests, one report).
 ml_add_venv_test(cli.BenchGpuQuick cli 300 ${CMAKE_SOURCE_DIR}/scripts/bench_gpu.py --quick
                  --exe $<TARGET_FILE:manylights> -o ${CMAKE_BINARY_DIR}/bench-out/gpu-quick)
