@@ -146,9 +146,7 @@ void SsbcPass::setup(const FrameContext& c) {
   const int scale = c.settings.getInt("ssbc.scale");
   if (scale != mScale || size != mSize) {
     mScale = scale;
-    mPatchIndex = gl::Buffer();
-    mPatchPool = gl::Buffer();
-    mPatchPoolEntries = 0;
+    releasePatches();
     if (scale > 1) {
       const glm::ivec2 low = (size + (scale - 1)) / scale;
       mLowColour = gl::Texture(gl::Format::RGBA32F, low.x, low.y, 0, gl::Filter::Nearest, "ssbc.low_colour");
@@ -226,27 +224,34 @@ void SsbcPass::setup(const FrameContext& c) {
                           : gl::Texture(gl::Format::RGBA32F, size.x, size.y, 0, gl::Filter::Nearest,
                                         "ssbc.stats_" + std::to_string(i + 1));
     }
-    mPatchIndex = gl::Buffer();
-    mPatchPool = gl::Buffer();
-    mPatchPoolEntries = 0;
+    releasePatches();
   }
-  // Node coordinates are packed in 14 bits each (integrate.glsl).
-  const bool replay = c.settings.getBool("ssbc.replay") && c.settings.getInt("ssbc.iterations") > 1 &&
-                      c.settings.getEnum("ssbc.integrator") == "hierarchical" &&
-                      std::max(mPyramidSize.x, mPyramidSize.y) <= (1 << 14);
   const size_t poolBytes = size_t(c.settings.getInt("ssbc.patch_pool_mib")) << 20;
   if (poolBytes != mPatchPoolBytes) {
-    mPatchIndex = gl::Buffer();
-    mPatchPool = gl::Buffer();
-    mPatchPoolEntries = 0;
+    releasePatches();
     mPatchPoolBytes = poolBytes;
   }
-  setupPatches(replay);
+  // Node coordinates are packed in 14 bits each (integrate.glsl).
+  setupPatches(replayWanted(c.settings) && std::max(mPyramidSize.x, mPyramidSize.y) <= (1 << 14));
+}
+
+bool SsbcPass::replayWanted(const Settings& s) {
+  return s.getBool("ssbc.replay") && s.getInt("ssbc.iterations") > 1 && s.getEnum("ssbc.integrator") == "hierarchical";
+}
+
+glm::ivec2 SsbcPass::lowSize() const {
+  return mScale > 1 ? (mSize + (mScale - 1)) / mScale : glm::ivec2(0);
+}
+
+void SsbcPass::releasePatches() {
+  mPatchIndex = gl::Buffer();
+  mPatchPool = gl::Buffer();
+  mPatchPoolEntries = 0;
 }
 
 void SsbcPass::setupPatches(bool wanted) {
   if (!wanted || patchesReady()) return;
-  const glm::ivec2 low = mScale > 1 ? (mSize + (mScale - 1)) / mScale : glm::ivec2(0);
+  const glm::ivec2 low = lowSize();
   const size_t slots = size_t(low.x) * size_t(low.y) + size_t(mSize.x) * size_t(mSize.y);
   // The pool's counter is a 32-bit uint that every receiver advances by ML_SSBC_PATCH_CAP, full or not.
   if (slots * size_t(ML_SSBC_PATCH_CAP) >= (size_t(1) << 32) - size_t(ML_SSBC_PATCH_CAP)) return;
@@ -336,8 +341,7 @@ void SsbcPass::execute(const FrameContext& c) {
   for (gl::Texture* t : {&mArea, &mNormal, &mShape}) t->setLevelRange(0, mLevels - 1);
 
   // Later iterations replay the first one's patches (the traversal depends on the geometry only).
-  const bool patches = iterations > 1 && patchesReady() && c.settings.getBool("ssbc.replay") &&
-                       c.settings.getEnum("ssbc.integrator") == "hierarchical";
+  const bool patches = patchesReady() && replayWanted(c.settings);
   mPatchesUsed = patches;
   if (patches) {
     mPatchIndex.clearToZero();
@@ -346,7 +350,7 @@ void SsbcPass::execute(const FrameContext& c) {
     mPatchIndex.bindStorage(ML_BINDING_SSBC_PATCH_INDEX);
     mPatchPool.bindStorage(ML_BINDING_SSBC_PATCH_POOL);
   }
-  const glm::ivec2 low = mScale > 1 ? (mSize + (mScale - 1)) / mScale : glm::ivec2(0);
+  const glm::ivec2 low = lowSize();
   const unsigned pixelSlots = unsigned(low.x) * unsigned(low.y);
   auto setPatchUniforms = [&](gl::Program& p, int k) {
     p.set("uPatchMode", !patches ? ML_SSBC_PATCHES_OFF : k == 0 ? ML_SSBC_PATCHES_RECORD : ML_SSBC_PATCHES_REPLAY);

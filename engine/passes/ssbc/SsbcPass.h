@@ -48,6 +48,11 @@ class SsbcPass final : public Pass {
   void setIntegrateUniforms(const FrameContext& c, gl::Program& program, float pixelSize, int scale);
   // Sizes the patch index and pool for this size and scale (when later iterations can replay them).
   void setupPatches(bool wanted);
+  void releasePatches();
+  // ssbc.replay on, more than one iteration, the hierarchical integrator.
+  static bool replayWanted(const Settings& settings);
+  // ssbc.scale > 1: the low-resolution receiver grid; (0, 0) at scale 1.
+  glm::ivec2 lowSize() const;
   bool patchesReady() const { return mPatchPoolEntries > 0; }
   bool mPatchesUsed = false;
   size_t mPatchPoolBytes = 0;
