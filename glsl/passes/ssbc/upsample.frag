@@ -35,6 +35,14 @@ layout(location = 0) out vec4 oRadiance;
 layout(location = 1) out vec4 oStats;
 layout(location = 2) out vec4 oPlace;  // rg: place in the compact target of a pixel that integrates at itself
 
+// Whether pixel p sees a surface and lies on the same one as the pixel at x with normal n: its normal within
+// ssbc.smooth_normal_tolerance_deg of n, its position within tolerance of the tangent plane at x.
+bool onSurface(ivec2 p, vec3 x, vec3 n, float tolerance) {
+  vec4 pp = texelFetch(uPosition, p, 0);
+  return pp.w != 0.0 && dot(n, texelFetch(uNormal, p, 0).xyz) >= uCosNormalTolerance &&
+         abs(dot(n, pp.xyz - x)) <= tolerance;
+}
+
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);
   oRadiance = vec4(0.0, 0.0, 0.0, 1.0);
@@ -65,8 +73,7 @@ void main() {
       missing += regularWeight;
       continue;
     }
-    vec3 xr = texelFetch(uPosition, r, 0).xyz, nr = texelFetch(uNormal, r, 0).xyz;
-    if (dot(n, nr) < uCosNormalTolerance || abs(dot(n, xr - x)) > tolerance) {
+    if (!onSurface(r, x, n, tolerance)) {
       missing += regularWeight;
       continue;
     }
@@ -86,11 +93,7 @@ void main() {
   // Near another surface (a crease, a silhouette) or the background: at itself.
   for (int dy = -uBand; dy <= uBand; ++dy) {
     for (int dx = -uBand; dx <= uBand; ++dx) {
-      ivec2 q = clamp(pixel + ivec2(dx, dy), ivec2(0), uSize - 1);
-      vec4 pq = texelFetch(uPosition, q, 0);
-      if (pq.w == 0.0 || dot(n, texelFetch(uNormal, q, 0).xyz) < uCosNormalTolerance ||
-          abs(dot(n, pq.xyz - x)) > tolerance)
-        missing = 2.0;
+      if (!onSurface(clamp(pixel + ivec2(dx, dy), ivec2(0), uSize - 1), x, n, tolerance)) missing = 2.0;
     }
   }
   // Interpolate (renormalised over the receivers on the pixel's surface) where those hold at least uCoverage of
