@@ -17,7 +17,10 @@ VPLs, so only visibility differs): relMSE, mean FLIP (LDR) of the indirect layer
 energy ratio. With the GPU test binary (default build/tests/ml_gpu_tests; skipped when absent, or with --quick) also
 the agreement per lookup: the fraction of the gather's (pixel, VPL) lookups where the maps and the exact maps agree
 on lit (V ≥ 0.5) or shadowed, on 32×32 pixels × 256 VPLs (cornell_spot) and × 64 VPLs (cornell_dense), from its
-tuning test IsmPassGpu.DISABLED_SettingsSweep, and against exact maps of 128² as well (the resolution's share).
+tuning test IsmPassGpu.DISABLED_SettingsSweep, and against exact maps of 64² and 128² as well (the resolution's
+share); and both the maps' and the exact maps' agreement with a ray cast from the receiver to the VPL through the
+scene's triangles (ML_ISM_TRUTH): the exact maps are maps too, and at 32² they are themselves wrong on a few per cent
+of the lookups, so a disagreement with them is not always the other maps' error (the ray cast tells which).
 
 Then the further-bounce RSMs (vpl_sample.bounce_visibility): one more capture per scene with 4 bounces (cornell_spot
 1024 VPLs, cornell_dense 256; the gather's visibility ism, the same in every frame; seeds 1, 2, 3 after priming frames
@@ -83,6 +86,8 @@ AGREEMENT = [
     ("cornell_spot.json", 256, "micro_cut1", "vpl_gather.visibility=micro,micro.cut=1"),
     ("cornell_spot.json", 256, "micro_cut3", "vpl_gather.visibility=micro,micro.cut=3"),
     ("cornell_spot.json", 256, "micro_tile64", "vpl_gather.visibility=micro,micro.tile_size=64"),
+    ("cornell_spot.json", 256, "micro_tile64 vs exact 64²",
+     "vpl_gather.visibility=micro,micro.tile_size=64,exact:shadow_exact.resolution=64"),
     ("cornell_spot.json", 256, "ism vs exact 128²", "ism.pull_push=true,exact:shadow_exact.resolution=128"),
     ("cornell_spot.json", 256, "micro_tile128 vs exact 128²",
      "vpl_gather.visibility=micro,micro.tile_size=128,exact:shadow_exact.resolution=128"),
@@ -91,6 +96,8 @@ AGREEMENT = [
     ("cornell_dense.json", 64, "micro_cut1", "vpl_gather.visibility=micro,micro.cut=1"),
     ("cornell_dense.json", 64, "micro_cut3", "vpl_gather.visibility=micro,micro.cut=3"),
     ("cornell_dense.json", 64, "micro_tile64", "vpl_gather.visibility=micro,micro.tile_size=64"),
+    ("cornell_dense.json", 64, "micro_tile64 vs exact 64²",
+     "vpl_gather.visibility=micro,micro.tile_size=64,exact:shadow_exact.resolution=64"),
     ("cornell_dense.json", 64, "micro_tile128 vs exact 128²",
      "vpl_gather.visibility=micro,micro.tile_size=128,exact:shadow_exact.resolution=128"),
 ]
@@ -114,25 +121,30 @@ def agreement(binary: Path) -> list[dict]:
     for scene, vpls, label, item in AGREEMENT:
         groups.setdefault((scene, vpls), []).append((label, item))
     for (scene, vpls), items in groups.items():
-        env = dict(os.environ, ML_ISM_SCENE=scene, ML_ISM_VPLS=str(vpls), ML_ISM_SWEEP=";".join(i for _, i in items))
+        env = dict(os.environ, ML_ISM_SCENE=scene, ML_ISM_VPLS=str(vpls), ML_ISM_SWEEP=";".join(i for _, i in items),
+                   ML_ISM_TRUTH="1")
         t0 = time.monotonic()
         p = subprocess.run([str(binary), "--gtest_also_run_disabled_tests", "--gtest_filter=IsmPassGpu.DISABLED_SettingsSweep"],
                            env=env, capture_output=True, text=True)
         if p.returncode != 0:
             raise Failure(f"{binary}: the agreement sweep failed (exit {p.returncode}):\n{p.stdout[-2000:]}{p.stderr[-2000:]}")
         print(f"  (agreement on {scene}: {time.monotonic() - t0:.0f} s wall)", file=sys.stderr)
-        found = {}
+        found, truth = {}, {}
         for line in p.stdout.splitlines():
             m = re.match(r"(.*): agreement ([\d.]+) % \(false shadow ([\d.]+) %, leak ([\d.]+) %\) energy ([\d.]+)", line)
             if m:
                 found[m.group(1)] = m
+            t = re.match(r"(.*): against ray casts: maps ([\d.]+) %, exact maps ([\d.]+) %", line)
+            if t:
+                truth[t.group(1)] = t
         for label, item in items:
-            m = found.get(item)
-            if not m:
+            m, t = found.get(item), truth.get(item)
+            if not m or not t:
                 raise Failure(f"{binary}: no agreement line for {item!r}")
             rows.append({"scene": scene.removesuffix(".json"), "vpls": vpls, "config": label,
                          "agreement": float(m.group(2)) / 100, "false_shadow": float(m.group(3)) / 100,
-                         "leak": float(m.group(4)) / 100})
+                         "leak": float(m.group(4)) / 100, "truth": float(t.group(2)) / 100,
+                         "exact_truth": float(t.group(3)) / 100})
     return rows
 
 
@@ -252,10 +264,14 @@ def build(a, cfg, result: Path):
     if agree:
         md.append("\n## Agreement with exact visibility per lookup (V ≥ 0.5 on both sides or on neither)\n")
         md.append("32×32 pixels × 256 VPLs (cornell_spot), × 64 VPLs (cornell_dense); exact maps of 32² a face "
-                  "unless \"vs exact 128²\".\n")
-        md.append(markdown_table(["scene", "VPLs", "config", "agreement", "false shadow", "leak"],
+                  "unless \"vs exact 64²\" or \"128²\". agreement, false shadow, leak: against the exact maps. "
+                  "vs ray cast: the maps against a ray cast from the receiver to the VPL through the triangles (the "
+                  "visibility both kinds of map approximate); exact maps vs ray cast: the exact maps' own.\n")
+        md.append(markdown_table(["scene", "VPLs", "config", "agreement", "false shadow", "leak", "vs ray cast",
+                                  "exact maps vs ray cast"],
                                  [[r["scene"], r["vpls"], r["config"], f"{100 * r['agreement']:.2f} %",
-                                   f"{100 * r['false_shadow']:.2f} %", f"{100 * r['leak']:.2f} %"] for r in agree]))
+                                   f"{100 * r['false_shadow']:.2f} %", f"{100 * r['leak']:.2f} %",
+                                   f"{100 * r['truth']:.2f} %", f"{100 * r['exact_truth']:.2f} %"] for r in agree]))
     elif not a.quick:
         md.append(f"\n(no agreement table: {a.gpu_tests} not found)")
     md.append(f"\nWall time of the benchmark: {time.monotonic() - t_start:.0f} s.")

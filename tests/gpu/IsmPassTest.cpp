@@ -5,6 +5,7 @@
 #include "passes/common/ManyLightMath.h"
 #include "passes/ism/IsmMath.h"
 #include "passes/ism/IsmPointSet.h"
+#include "passes/micro/PointHierarchy.h"
 #include "shared/Ism.h"
 #include "shared/Vpl.h"
 
@@ -209,9 +210,29 @@ struct Agreement {
   long falseGap[5] = {}, leakGap[5] = {}, falseCos[3] = {}, leakCos[3] = {}, falseDist[3] = {}, leakDist[3] = {};
   long falseRim[2] = {}, leakRim[2] = {};
   long falseTruth[2] = {}, leakTruth[2] = {};  // ray cast from receiver to VPL: clear, blocked
+  // With `truth` (ismAgreement): every lookup against a ray cast from the receiver to the VPL through the scene's
+  // triangles (the visibility both kinds of map approximate): how often the exact maps and the maps under test
+  // agree with it.
+  long truthLookups = 0, exactTruth = 0, mapTruth = 0;
 };
 
-Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std::vector<std::string>& ismSettings) {
+// Ray-cast visibility between receiver x and VPL y through every triangle of the scene (a PointHierarchy with one
+// leaf per triangle as the BVH): 1 clear, 0 blocked. The ends are moved in by 1e-3 of the distance (the receiver
+// and the VPL lie on surfaces).
+struct RayCastVisibility {
+  explicit RayCastVisibility(const Scene& scene)
+      : bvh(PointHierarchy::build(TriangleSoup::fromScene(scene), 4.0f * scene.bounds().radius(), 1)) {}
+  bool clear(const glm::dvec3& x, const glm::dvec3& y) const {
+    const double len = glm::length(y - x);
+    const glm::vec3 d(glm::normalize(y - x));
+    const float hit = bvh.rayCast(glm::vec3(x), d, 0, float(1e-3 * len)).first;
+    return !(hit > 0.0f && double(hit) < len * (1.0 - 1e-3));
+  }
+  PointHierarchy bvh;
+};
+
+Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std::vector<std::string>& ismSettings,
+                       bool truth = false) {
   std::vector<std::string> common = {"vpl_sample.count=" + std::to_string(count), "vpl_gather.bound=inf"};
   std::vector<std::string> exactSet = common, ismSet = common;
   exactSet.push_back("vpl_gather.visibility=exact");
@@ -241,6 +262,7 @@ Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std
   int nc = 0;
   const std::vector<float> pos = readResourceTopDown(exact, "gbuffer.position", &nc);
   const std::vector<float> nrm = readResourceTopDown(exact, "gbuffer.normal", &nc);
+  const std::optional<RayCastVisibility> rays = truth ? std::optional<RayCastVisibility>(scene) : std::nullopt;
   Agreement a;
   for (size_t i = 0; i < pos.size() / 4; ++i) {
     if (pos[i * 4 + 3] == 0.0f) continue;
@@ -256,6 +278,12 @@ Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std
       const double vi = ismLookup(ismAtlas, *layout, far, is.getFloat(pass + ".depth_bias"),
                                   is.getFloat(pass + ".normal_offset"), v, y, n, x, nx);
       ++a.lookups;
+      if (rays) {
+        const bool clear = rays->clear(x, y);
+        ++a.truthLookups;
+        a.exactTruth += (ve >= 0.5) == clear;
+        a.mapTruth += (vi >= 0.5) == clear;
+      }
       if (diagnose && ((ve >= 0.5) != (vi >= 0.5))) {
         // Depth gap between the receiver and the nearest stored depth of its 2×2 taps, in texel footprints.
         glm::dvec3 t, b;
@@ -355,21 +383,30 @@ TEST_F(IsmPassGpu, MicroVisibilityAgreesWithExactVisibilityBetterThanIsm) {
     glm::ivec2 size;
     int vpls;
     double minAgreement, minGain, energyTolerance;
+    double truthGap;  // micro's agreement with ray casts at most this far below the exact maps' own
   };
   // Measured (2026-12-22, llvmpipe, micro.cut 1.5): cornell_spot 95.0 % (ISM 91.1 %), energy 0.993; cornell_dense
   // 86.3 % (ISM 73.9 %), energy 0.959. The rest is resolution: 32² paraboloid texels are about twice as wide as the
   // exact maps' hemicube texels, and the dense scene's pebbles are smaller than a texel (micro at 128² against exact
   // at 128²: 99.1 % on cornell_spot, 91.4 % on cornell_dense).
-  for (const Case& c : {Case{"cornell_spot.json", {40, 40}, 256, 0.94, 0.025, 0.02},
-                        Case{"cornell_dense.json", {32, 32}, 64, 0.845, 0.10, 0.06}}) {
+  // Against a ray cast from each receiver to each VPL (the visibility both approximate; 2026-12-25): micro 95.96 %
+  // and the exact maps 96.91 % on cornell_spot; 85.79 % and 87.19 % on cornell_dense (its pebbles and chips below a
+  // texel defeat both): the exact maps are maps too, so agreement with them cannot reach 100 %.
+  for (const Case& c : {Case{"cornell_spot.json", {40, 40}, 256, 0.94, 0.025, 0.02, 0.012},
+                        Case{"cornell_dense.json", {32, 32}, 64, 0.845, 0.10, 0.06, 0.025}}) {
     const Scene scene = loadSceneFile(shippedScene(c.scene));
-    const Agreement m = ismAgreement(scene, c.size, c.vpls, {"vpl_gather.visibility=micro"});
+    const Agreement m = ismAgreement(scene, c.size, c.vpls, {"vpl_gather.visibility=micro"}, true);
     const Agreement i = ismAgreement(scene, c.size, c.vpls, {});
     const double fm = double(m.same) / double(m.lookups), fi = double(i.same) / double(i.lookups);
     std::printf("%s, %d VPLs: micro = exact visibility in %.2f %% of %ld lookups (false shadow %.2f %%, leak %.2f %%; "
                 "ISM %.2f %%); indirect energy micro / exact %.4f\n",
                 c.scene, c.vpls, 100.0 * fm, m.lookups, 100.0 * double(m.falseShadow) / double(m.lookups),
                 100.0 * double(m.leak) / double(m.lookups), 100.0 * fi, m.energyRatio);
+    const double tm = double(m.mapTruth) / double(m.truthLookups), te = double(m.exactTruth) / double(m.truthLookups);
+    std::printf("%s: against ray casts over the same %ld lookups: micro %.2f %%, exact maps %.2f %%\n", c.scene,
+                m.truthLookups, 100.0 * tm, 100.0 * te);
+    EXPECT_EQ(m.truthLookups, m.lookups);
+    EXPECT_GT(tm, te - c.truthGap) << c.scene;
     EXPECT_GT(fm, c.minAgreement) << c.scene;
     EXPECT_GT(fm - fi, c.minGain) << c.scene;
     EXPECT_NEAR(m.energyRatio, 1.0, c.energyTolerance) << c.scene;
@@ -400,10 +437,14 @@ TEST_F(IsmPassGpu, DISABLED_SettingsSweep) {
       settings.push_back(item.substr(a, b - a));
       a = b + 1;
     }
-    const Agreement r = ismAgreement(scene, {32, 32}, vpls, settings);
+    const Agreement r = ismAgreement(scene, {32, 32}, vpls, settings, std::getenv("ML_ISM_TRUTH") != nullptr);
     std::printf("%s: agreement %.2f %% (false shadow %.2f %%, leak %.2f %%) energy %.4f\n", item.c_str(),
                 100.0 * double(r.same) / double(r.lookups), 100.0 * double(r.falseShadow) / double(r.lookups),
                 100.0 * double(r.leak) / double(r.lookups), r.energyRatio);
+    if (r.truthLookups > 0)
+      std::printf("%s: against ray casts: maps %.2f %%, exact maps %.2f %%\n", item.c_str(),
+                  100.0 * double(r.mapTruth) / double(r.truthLookups),
+                  100.0 * double(r.exactTruth) / double(r.truthLookups));
     if (std::getenv("ML_ISM_DIAGNOSE")) {
       auto row = [&](const char* what, const long* v, int n) {
         std::printf("  %-12s", what);
