@@ -50,14 +50,20 @@ void MicroPass::registerSettings(PropertyRegistry& r) {
              "as ism.depth_bias: subtracted from the receiver's distance, in paraboloid texel footprints, slope-scaled");
   r.addFloat("micro.normal_offset", 0.5, 0.0, 64.0, "texels",
              "receiver moved along its normal by this many paraboloid texel footprints before the lookup");
+  r.addEnum("micro.traversal", "fragment", {"fragment", "compute"},
+            "the cut traversal as fragment work (one fragment per subtree root and VPL of a grid, colour writes off) "
+            "or as a compute dispatch: the same maps, bit for bit");
   r.addInt("micro.roots", 512, 1, 65536, "",
            "subtrees of the hierarchy traversed in parallel for each VPL (one invocation each)");
 }
 
-MicroPass::MicroPass() : mSplat({{gl::Stage::Compute, "passes/micro/splat.comp"}}, "", "micro splat") {}
+MicroPass::MicroPass()
+    : mSplat({{gl::Stage::Compute, "passes/micro/splat.comp"}}, "", "micro splat"),
+      mSplatFragment({{gl::Stage::Vertex, "common/fullscreen.vert"}, {gl::Stage::Fragment, "passes/micro/splat.frag"}},
+                     "", "micro splat (fragment)") {}
 
 bool MicroPass::reloadShaders() {
-  const bool ok = mSplat.reload();
+  const bool ok = mSplat.reload() && mSplatFragment.reload();
   return mAtlas.reloadShaders() && ok;
 }
 
@@ -88,15 +94,38 @@ void MicroPass::execute(const FrameContext& c) {
   c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
   mHierarchy.bind();
   mAtlas.bindSplatBuffer();
+  const bool fragment = c.settings.getEnum("micro.traversal") == "fragment";
+  gl::Program& program = fragment ? mSplatFragment : mSplat;
   if (roots > 0) {
-    mSplat.use();
-    mSplat.set("uRoots", roots);
-    mSplat.set("uTile", layout.tile);
-    mSplat.set("uColumns", layout.columns);
-    mSplat.set("uAtlasWidth", layout.width());
-    mSplat.set("uFar", c.gpuScene.diameter());
-    mSplat.set("uCut", float(c.settings.getFloat("micro.cut")));
-    gl::dispatchCompute((roots + ML_MICRO_GROUP - 1) / ML_MICRO_GROUP, mVpls, 1);
+    program.use();
+    program.set("uRoots", roots);
+    program.set("uTile", layout.tile);
+    program.set("uColumns", layout.columns);
+    program.set("uAtlasWidth", layout.width());
+    program.set("uFar", c.gpuScene.diameter());
+    program.set("uCut", float(c.settings.getFloat("micro.cut")));
+  }
+  if (roots > 0 && !fragment) gl::dispatchCompute((roots + ML_MICRO_GROUP - 1) / ML_MICRO_GROUP, mVpls, 1);
+  if (roots > 0 && fragment) {
+    // Rows of at most kGridRows VPLs (the grid's height), one draw each.
+    constexpr int kGridRows = 4096;
+    const int rows = std::min(mVpls, kGridRows);
+    if (mGrid.width() != roots || mGrid.height() != rows) {
+      mGrid = gl::Texture(gl::Format::R16F, roots, rows, 0, gl::Filter::Nearest, "micro traversal grid");
+      mGridTarget = gl::Framebuffer("micro traversal grid");
+      mGridTarget.attach(mGrid, 0);
+      mGridTarget.finish(1, "micro traversal grid");
+    }
+    mGridTarget.bind();
+    gl::setDepth(gl::DepthTest::Off, false);
+    gl::setCull(gl::Cull::None);
+    gl::setColorWrite(false);
+    for (int first = 0; first < mVpls; first += rows) {
+      gl::setViewport(0, 0, roots, std::min(rows, mVpls - first));
+      program.set("uVplOffset", first);
+      gl::drawFullscreenTriangle();
+    }
+    gl::setColorWrite(true);
   }
   mAtlas.resolve();
   if (c.settings.getBool("micro.pull_push")) mAtlas.pullPush();

@@ -29,7 +29,9 @@ class MicroPass final : public Pass {
   void sceneMoved(const FrameContext& context, const SceneChanges& changes) override;
 
  private:
-  gl::Program mSplat;
+  gl::Program mSplat, mSplatFragment;
+  gl::Texture mGrid;  // micro.traversal fragment: sizes the rasterised roots × VPLs grid (nothing is written to it)
+  gl::Framebuffer mGridTarget;
   IsmAtlas mAtlas;
   MicroHierarchyGpu mHierarchy;
   int mVpls = 0;
