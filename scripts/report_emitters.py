@@ -19,14 +19,15 @@ same scene, size and camera):
      render.samples 1 and 16; and the outline: the sub-pixel position of every strong vertical edge on the rows of
      the reference (the 50 % crossing between the plateaus 2-3 px either side, from the pixels' coverage), ours
      minus Mitsuba's, mean and mean absolute (px).
-  4. Unclamped indirect (b = inf, 4096 VPLs, exact visibility and ISM, bounces 4 and 8, render.samples 4) against
+  4. Unclamped indirect (b = inf, 4096 VPLs, exact visibility and ISM — at its default ism.depth_bias and at 2 —,
+     bounces 4 and 8, render.samples 4) against
      Mitsuba `indirect` on cornell_spot and cornell_spot_corner (the spot aimed into an upper corner), and ISM over
      exact.
   5. The integrating sphere lit by an emissive patch (integrating_sphere_emitter): the mean irradiance from the
      emitter and from three bounces against the closed forms Φ/(4πR²) and ρE(1 − ρ³)/(1 − ρ).
 
 Writes DIR/report_emitters.md and DIR/report_emitters.csv; prints the tables. --quick: 32x32 renders and few
-configurations (a smoke test; the numbers mean little).
+configurations (a smoke test; the numbers mean little). --sections 1,4 runs only those sections (default all).
 """
 from __future__ import annotations
 
@@ -46,7 +47,7 @@ import numpy as np  # noqa: E402
 
 import metrics as M  # noqa: E402
 from mltools import DEFAULT_EXE, ROOT  # noqa: E402
-from mltools.errors import Failure, run_guarded  # noqa: E402
+from mltools.errors import BadInput, Failure, run_guarded  # noqa: E402
 from mltools.folders import replace_folder  # noqa: E402
 from mltools.runner import check_exe, run_exe  # noqa: E402
 from mltools.tables import fmt, section, write_csv  # noqa: E402
@@ -128,9 +129,21 @@ def reference_640(exe):
     return M.read_exr_layer(exr, "direct")[..., :3].astype(np.float64)
 
 
+def parse_sections(text: str) -> set[int]:
+    """--sections: a comma-separated subset of 1..5."""
+    try:
+        chosen = {int(x) for x in text.split(",") if x.strip()}
+    except ValueError:
+        chosen = set()
+    if not chosen or not chosen <= {1, 2, 3, 4, 5}:
+        raise BadInput(f"--sections: {text!r} is not a comma-separated list of 1 to 5")
+    return chosen
+
+
 def run(args, argv):
     exe = check_exe(args.exe)
     q = args.quick
+    sections = parse_sections(args.sections)
     size = "32x32" if q else "128x128"
     t_start = time.monotonic()
 
@@ -142,130 +155,138 @@ def run(args, argv):
             csv_rows.append([sec, scene, config, metric, value, goal, t])
 
         # 1. Emitter-lit Cornell boxes.
-        body = []
-        resampled = PROOF + ["render.resample_vpls=true"]
-        configs = [("defaults", []), ("bounces 8", ["vpl_sample.bounces=8"]),
-                   ("samples 16, ssbc 2", PROOF), ("samples 16, ssbc 2, bounces 8", PROOF + ["vpl_sample.bounces=8"]),
-                   ("samples 16 + new VPLs, ssbc 2", resampled),
-                   ("samples 16 + new VPLs, ssbc 2, bounces 8", resampled + ["vpl_sample.bounces=8"])]
-        if q:
-            configs = configs[:1]
-        for scene in ("gltf_cornell_original_emitter", "gltf_cornell_suzanne_emitter"):
-            full, direct = reference(scene, "full"), reference(scene, "direct")
-            for name, sets in configs:
-                out = tmp / f"{scene}__{name.replace(' ', '_').replace(',', '')}.exr"
-                t = render(exe, scene, out, size, sets)
-                if q:
-                    continue
-                comb = layers(out, ["combined"])["combined"]
-                e_full = M.energy_ratio(comb, full)
-                b4 = M.block_relmse(comb, full, 4)
-                e_dir = M.energy_ratio(ours_direct(out), direct)
-                body.append([f"`{scene}`", name, fmt(e_full, 4), fmt(b4, 2, "e"), fmt(e_dir, 4), fmt(t, 1)])
-                record(1, scene, name, "combined/full energy", e_full, "0.95-1.05", t)
-                record(1, scene, name, "combined/full block4 relMSE", b4, "<=1e-2", t)
-                record(1, scene, name, "direct energy", e_dir, "0.97-1.03", t)
-        md += section("1. Lit only by the emissive panels (against Mitsuba, 128x128)",
-                      ["scene", "config", "combined / full energy", "4x4-block relMSE", "direct / Mitsuba direct",
-                       "frame s"], body,
-                      "Goals: energy within 5 %, block relMSE ≤ 1e-2, direct within 3 %. Direct = emission + "
-                      "direct + emitter_direct.")
-
-        # 2. Emissive strengths.
-        scene = "gltf_emissive_strength"
-        out = tmp / f"{scene}.exr"
-        t = render(exe, scene, out, size, [])
-        body = []
-        if not q:
-            em = layers(out, ["emission"])["emission"]
-            ref = reference(scene, "direct")
-            lum = M.luminance(em)
-            mask = lum > 0
-            cols = np.where(mask.any(axis=0))[0]
-            groups, start = [], cols[0] if len(cols) else 0
-            for a, b in zip(cols, list(cols[1:]) + [None]):
-                if b is None or b != a + 1:
-                    groups.append((start, a + 1))
-                    start = b
-            means, rmeans = [], []
-            for x0, x1 in groups:
-                m = np.zeros_like(mask)
-                m[:, x0:x1] = mask[:, x0:x1]
-                # The quads' interiors (a pixel away from their outline), where ours and Mitsuba's agree on coverage.
-                inner = m & np.roll(m, 1, 0) & np.roll(m, -1, 0) & np.roll(m, 1, 1) & np.roll(m, -1, 1)
-                means.append(float(lum[inner].mean()))
-                rmeans.append(float(M.luminance(ref)[inner].mean()))
-            for i, (mo, mr) in enumerate(zip(means, rmeans)):
-                body.append([str(i + 1), fmt(mo, 3), fmt(mo / means[0], 3), fmt(mr, 3), fmt(mr / rmeans[0], 3)])
-                record(2, scene, "defaults", f"quad {i + 1} ratio", mo / means[0], str(2 ** i), t)
-        md += section("2. gltf_emissive_strength: the five quads (mean luminance of their interiors)",
-                      ["quad", "ours", "ours / quad 1", "Mitsuba direct", "Mitsuba / quad 1"], body,
-                      "Goal: 1 : 2 : 4 : 8 : 16.")
-
-        # 3. Anti-aliasing.
-        body = []
-        cases = [("128x128", reference("cornell_spot", "direct"))]
-        if not q and not args.no_640:
-            cases.append(("640x480", reference_640(exe)))
-        for sz, ref in cases:
-            for n in (1, 16):
-                out = tmp / f"cornell_spot_aa_{sz}_{n}.exr"
-                t = render(exe, "cornell_spot", out, sz if not q else size, [f"render.samples={n}"])
-                if q:
-                    continue
-                d = ours_direct(out)
-                e = M.energy_ratio(d, ref)
-                mean_off, abs_off, edges = outline_offsets(d, ref)
-                body.append(["cornell_spot", sz, str(n), fmt(e, 5), fmt(mean_off, 3), fmt(abs_off, 3), str(edges),
-                             fmt(t, 1)])
-                record(3, "cornell_spot", f"{sz} samples {n}", "direct energy", e, "0.997-1.003", t)
-                record(3, "cornell_spot", f"{sz} samples {n}", "outline offset mean px", mean_off, "<=0.1", t)
-                record(3, "cornell_spot", f"{sz} samples {n}", "outline offset mean abs px", abs_off, "", t)
-        md += section("3. Anti-aliasing: direct light against Mitsuba (box filter)",
-                      ["scene", "size", "render.samples", "direct energy / Mitsuba", "edge offset (px, mean)",
-                       "edge offset (px, mean abs)", "edges", "frame s"], body,
-                      "Goals with 16 samples: energy within 0.3 %, the outline within 0.1 px.")
-
-        # 4. Unclamped indirect.
-        body = []
-        base = ["vpl_sample.count=4096", "vpl_gather.bound=inf", "render.samples=4"]
-        for scene in ("cornell_spot", "cornell_spot_corner"):
-            if not (REF / f"{scene}.indirect.exr").exists():
-                continue
-            ref = reference(scene, "indirect")
-            energies = {}
-            for bounces in ((4,) if q else (4, 8)):
-                for vis in ("exact", "ism"):
-                    name = f"{vis}, {bounces} bounces"
-                    out = tmp / f"{scene}__indirect_{vis}_{bounces}.exr"
-                    t = render(exe, scene, out, size, base + [f"vpl_gather.visibility={vis}",
-                                                              f"vpl_sample.bounces={bounces}"])
+        if 1 in sections:
+            body = []
+            resampled = PROOF + ["render.resample_vpls=true"]
+            configs = [("defaults", []), ("bounces 8", ["vpl_sample.bounces=8"]),
+                       ("samples 16, ssbc 2", PROOF), ("samples 16, ssbc 2, bounces 8", PROOF + ["vpl_sample.bounces=8"]),
+                       ("samples 16 + new VPLs, ssbc 2", resampled),
+                       ("samples 16 + new VPLs, ssbc 2, bounces 8", resampled + ["vpl_sample.bounces=8"])]
+            if q:
+                configs = configs[:1]
+            for scene in ("gltf_cornell_original_emitter", "gltf_cornell_suzanne_emitter"):
+                full, direct = reference(scene, "full"), reference(scene, "direct")
+                for name, sets in configs:
+                    out = tmp / f"{scene}__{name.replace(' ', '_').replace(',', '')}.exr"
+                    t = render(exe, scene, out, size, sets)
                     if q:
                         continue
-                    e = M.energy_ratio(layers(out, ["indirect"])["indirect"], ref)
-                    energies[(vis, bounces)] = e
-                    ism = f"{e / energies[('exact', bounces)]:.4f}" if vis == "ism" else ""
-                    body.append([f"`{scene}`", name, fmt(e, 4), ism, fmt(t, 1)])
-                    record(4, scene, name, "indirect energy / Mitsuba", e, "0.97-1.03", t)
-        md += section("4. Unclamped indirect light (4096 VPLs, b = inf) against Mitsuba `indirect`",
-                      ["scene", "visibility, bounces", "indirect / Mitsuba", "ISM / exact", "frame s"], body,
-                      "Goals: within 3 % of the path-traced indirect energy; ISM within 3 % of exact.")
+                    comb = layers(out, ["combined"])["combined"]
+                    e_full = M.energy_ratio(comb, full)
+                    b4 = M.block_relmse(comb, full, 4)
+                    e_dir = M.energy_ratio(ours_direct(out), direct)
+                    body.append([f"`{scene}`", name, fmt(e_full, 4), fmt(b4, 2, "e"), fmt(e_dir, 4), fmt(t, 1)])
+                    record(1, scene, name, "combined/full energy", e_full, "0.95-1.05", t)
+                    record(1, scene, name, "combined/full block4 relMSE", b4, "<=1e-2", t)
+                    record(1, scene, name, "direct energy", e_dir, "0.97-1.03", t)
+            md += section("1. Lit only by the emissive panels (against Mitsuba, 128x128)",
+                          ["scene", "config", "combined / full energy", "4x4-block relMSE", "direct / Mitsuba direct",
+                           "frame s"], body,
+                          "Goals: energy within 5 %, block relMSE ≤ 1e-2, direct within 3 %. Direct = emission + "
+                          "direct + emitter_direct.")
+
+        # 2. Emissive strengths.
+        if 2 in sections:
+            scene = "gltf_emissive_strength"
+            out = tmp / f"{scene}.exr"
+            t = render(exe, scene, out, size, [])
+            body = []
+            if not q:
+                em = layers(out, ["emission"])["emission"]
+                ref = reference(scene, "direct")
+                lum = M.luminance(em)
+                mask = lum > 0
+                cols = np.where(mask.any(axis=0))[0]
+                groups, start = [], cols[0] if len(cols) else 0
+                for a, b in zip(cols, list(cols[1:]) + [None]):
+                    if b is None or b != a + 1:
+                        groups.append((start, a + 1))
+                        start = b
+                means, rmeans = [], []
+                for x0, x1 in groups:
+                    m = np.zeros_like(mask)
+                    m[:, x0:x1] = mask[:, x0:x1]
+                    # The quads' interiors (a pixel away from their outline), where ours and Mitsuba's agree on coverage.
+                    inner = m & np.roll(m, 1, 0) & np.roll(m, -1, 0) & np.roll(m, 1, 1) & np.roll(m, -1, 1)
+                    means.append(float(lum[inner].mean()))
+                    rmeans.append(float(M.luminance(ref)[inner].mean()))
+                for i, (mo, mr) in enumerate(zip(means, rmeans)):
+                    body.append([str(i + 1), fmt(mo, 3), fmt(mo / means[0], 3), fmt(mr, 3), fmt(mr / rmeans[0], 3)])
+                    record(2, scene, "defaults", f"quad {i + 1} ratio", mo / means[0], str(2 ** i), t)
+            md += section("2. gltf_emissive_strength: the five quads (mean luminance of their interiors)",
+                          ["quad", "ours", "ours / quad 1", "Mitsuba direct", "Mitsuba / quad 1"], body,
+                          "Goal: 1 : 2 : 4 : 8 : 16.")
+
+        # 3. Anti-aliasing.
+        if 3 in sections:
+            body = []
+            cases = [("128x128", reference("cornell_spot", "direct"))]
+            if not q and not args.no_640:
+                cases.append(("640x480", reference_640(exe)))
+            for sz, ref in cases:
+                for n in (1, 16):
+                    out = tmp / f"cornell_spot_aa_{sz}_{n}.exr"
+                    t = render(exe, "cornell_spot", out, sz if not q else size, [f"render.samples={n}"])
+                    if q:
+                        continue
+                    d = ours_direct(out)
+                    e = M.energy_ratio(d, ref)
+                    mean_off, abs_off, edges = outline_offsets(d, ref)
+                    body.append(["cornell_spot", sz, str(n), fmt(e, 5), fmt(mean_off, 3), fmt(abs_off, 3), str(edges),
+                                 fmt(t, 1)])
+                    record(3, "cornell_spot", f"{sz} samples {n}", "direct energy", e, "0.997-1.003", t)
+                    record(3, "cornell_spot", f"{sz} samples {n}", "outline offset mean px", mean_off, "<=0.1", t)
+                    record(3, "cornell_spot", f"{sz} samples {n}", "outline offset mean abs px", abs_off, "", t)
+            md += section("3. Anti-aliasing: direct light against Mitsuba (box filter)",
+                          ["scene", "size", "render.samples", "direct energy / Mitsuba", "edge offset (px, mean)",
+                           "edge offset (px, mean abs)", "edges", "frame s"], body,
+                          "Goals with 16 samples: energy within 0.3 %, the outline within 0.1 px.")
+
+        # 4. Unclamped indirect.
+        if 4 in sections:
+            body = []
+            base = ["vpl_sample.count=4096", "vpl_gather.bound=inf", "render.samples=4"]
+            for scene in ("cornell_spot", "cornell_spot_corner"):
+                if not (REF / f"{scene}.indirect.exr").exists():
+                    continue
+                ref = reference(scene, "indirect")
+                energies = {}
+                for bounces in ((4,) if q else (4, 8)):
+                    # The ISM at its default depth bias and at 2 texels (the bias that balances its false shadows
+                    # near the corners against its leaks).
+                    for vis, label, extra in (("exact", "exact", []), ("ism", "ism", []),
+                                              ("ism", "ism depth_bias 2", ["ism.depth_bias=2"])):
+                        name = f"{label}, {bounces} bounces"
+                        out = tmp / f"{scene}__indirect_{label.replace(' ', '_')}_{bounces}.exr"
+                        t = render(exe, scene, out, size, base + [f"vpl_gather.visibility={vis}",
+                                                                  f"vpl_sample.bounces={bounces}"] + extra)
+                        if q:
+                            continue
+                        e = M.energy_ratio(layers(out, ["indirect"])["indirect"], ref)
+                        energies[(label, bounces)] = e
+                        ism = f"{e / energies[('exact', bounces)]:.4f}" if vis == "ism" else ""
+                        body.append([f"`{scene}`", name, fmt(e, 4), ism, fmt(t, 1)])
+                        record(4, scene, name, "indirect energy / Mitsuba", e, "0.97-1.03", t)
+            md += section("4. Unclamped indirect light (4096 VPLs, b = inf) against Mitsuba `indirect`",
+                          ["scene", "visibility, bounces", "indirect / Mitsuba", "ISM / exact", "frame s"], body,
+                          "Goals: within 3 % of the path-traced indirect energy; ISM within 3 % of exact.")
 
         # 5. Integrating sphere.
-        out = tmp / "integrating_sphere_emitter.exr"
-        t = render(exe, "integrating_sphere_emitter", out, "48x48",
-                   ["vpl_sample.count=2048", "emitters.count=1024", "vpl_gather.bound=inf", "vpl_sample.bounces=3"])
-        L = layers(out, ["emitter_direct", "indirect"])
-        rho, e0 = 0.5, np.pi * 400 * 0.05 ** 2 / (4 * np.pi)
-        ed = float(L["emitter_direct"][..., 0].mean()) * np.pi / rho
-        ei = float(L["indirect"][..., 0].mean()) * np.pi / rho
-        ee = e0 * rho * (1 - rho ** 3) / (1 - rho)
-        record(5, "integrating_sphere_emitter", "3 bounces", "direct / closed form", ed / e0, "1", t)
-        record(5, "integrating_sphere_emitter", "3 bounces", "indirect / closed form", ei / ee, "1", t)
-        md += section("5. Integrating sphere lit by an emissive patch (exact visibility, b = inf)",
-                      ["term", "ours (irradiance)", "closed form", "ratio"],
-                      [["from the patch", fmt(ed, 5), fmt(e0, 5), fmt(ed / e0, 4)],
-                       ["3 bounces", fmt(ei, 5), fmt(ee, 5), fmt(ei / ee, 4)]])
+        if 5 in sections:
+            out = tmp / "integrating_sphere_emitter.exr"
+            t = render(exe, "integrating_sphere_emitter", out, "48x48",
+                       ["vpl_sample.count=2048", "emitters.count=1024", "vpl_gather.bound=inf", "vpl_sample.bounces=3"])
+            L = layers(out, ["emitter_direct", "indirect"])
+            rho, e0 = 0.5, np.pi * 400 * 0.05 ** 2 / (4 * np.pi)
+            ed = float(L["emitter_direct"][..., 0].mean()) * np.pi / rho
+            ei = float(L["indirect"][..., 0].mean()) * np.pi / rho
+            ee = e0 * rho * (1 - rho ** 3) / (1 - rho)
+            record(5, "integrating_sphere_emitter", "3 bounces", "direct / closed form", ed / e0, "1", t)
+            record(5, "integrating_sphere_emitter", "3 bounces", "indirect / closed form", ei / ee, "1", t)
+            md += section("5. Integrating sphere lit by an emissive patch (exact visibility, b = inf)",
+                          ["term", "ours (irradiance)", "closed form", "ratio"],
+                          [["from the patch", fmt(ed, 5), fmt(e0, 5), fmt(ed / e0, 4)],
+                           ["3 bounces", fmt(ei, 5), fmt(ee, 5), fmt(ei / ee, 4)]])
 
         head = ["# Emitters, anti-aliasing and unclamped energy against Mitsuba\n",
                 f"- `{' '.join(['scripts/report_emitters.py'] + argv)}`, {os.cpu_count()} CPU cores, "
@@ -286,6 +307,8 @@ def main(argv=None):
     ap.add_argument("--exe", default=str(DEFAULT_EXE))
     ap.add_argument("--quick", action="store_true", help="32x32, few configurations (smoke test)")
     ap.add_argument("--no-640", action="store_true", help="skip the 640x480 anti-aliasing case (its reference)")
+    ap.add_argument("--sections", default="1,2,3,4,5", metavar="LIST",
+                    help="the sections to run, e.g. 4 or 1,4 (default all)")
     args = ap.parse_args(argv)
     return run_guarded(run, args, argv, "report_emitters.md")
 
