@@ -22,29 +22,32 @@ namespace {
 class MicroPassGpu : public GpuTest {};
 
 // The raw atlas of `count` VPLs with micro.traversal `traversal` (16×16 image, 32² tiles, 96 roots).
-std::vector<float> rawAtlas(const Scene& scene, int count, const std::string& traversal) {
+std::vector<float> rawAtlas(const Scene& scene, int count, const std::string& traversal, int roots = 96) {
   Renderer renderer(scene, makeSettings(scene, {16, 16},
                                         {"vpl_sample.count=" + std::to_string(count), "vpl_gather.visibility=micro",
-                                         "micro.roots=96", "micro.traversal=" + traversal}));
+                                         "micro.roots=" + std::to_string(roots), "micro.traversal=" + traversal}));
   renderer.render(scene.camera, 0, 0.0);
   return renderer.resources().get("micro.atlas_raw").readFloats();
 }
 
 TEST_F(MicroPassGpu, FragmentAndComputeTraversalsSplatTheSameAtlas) {
-  // micro.traversal: fragments of a roots × VPLs grid (drawn in rows of at most 4096 VPLs) or a compute dispatch run
-  // the same traversal; 4100 VPLs take two rows.
+  // micro.traversal: fragments of a grid (each VPL a row of its roots, or several rows of 4096 when there are more;
+  // at most 4096 rows a draw) or a compute dispatch run the same traversal; 4100 VPLs take two draws, 5000 roots two
+  // rows a VPL.
   const Scene scene = loadSceneFile(shippedScene("cornell_spot.json"));
-  for (const int count : {40, 4100}) {
-    const std::vector<float> fragment = rawAtlas(scene, count, "fragment"), compute = rawAtlas(scene, count, "compute");
+  for (const auto& [count, roots] : {std::pair{40, 96}, std::pair{4100, 96}, std::pair{40, 5000}}) {
+    const std::vector<float> fragment = rawAtlas(scene, count, "fragment", roots),
+                             compute = rawAtlas(scene, count, "compute", roots);
     ASSERT_EQ(fragment.size(), compute.size());
     long differ = 0, covered = 0;
     for (size_t i = 0; i < fragment.size(); ++i) {
       differ += fragment[i] != compute[i];
       covered += compute[i] < float(ML_ISM_EMPTY_DEPTH);
     }
-    std::printf("%d VPLs: %ld of %zu texels covered, %ld differ\n", count, covered, compute.size(), differ);
+    std::printf("%d VPLs, %d roots: %ld of %zu texels covered, %ld differ\n", count, roots, covered, compute.size(),
+                differ);
     EXPECT_GT(covered, long(count) * 32 * 32 / 4);
-    EXPECT_EQ(differ, 0) << count << " VPLs";
+    EXPECT_EQ(differ, 0) << count << " VPLs, " << roots << " roots";
   }
 }
 

@@ -107,11 +107,14 @@ void MicroPass::execute(const FrameContext& c) {
   }
   if (roots > 0 && !fragment) gl::dispatchCompute((roots + ML_MICRO_GROUP - 1) / ML_MICRO_GROUP, mVpls, 1);
   if (roots > 0 && fragment) {
-    // Rows of at most kGridRows VPLs (the grid's height), one draw each.
-    constexpr int kGridRows = 4096;
-    const int rows = std::min(mVpls, kGridRows);
-    if (mGrid.width() != roots || mGrid.height() != rows) {
-      mGrid = gl::Texture(gl::Format::R16F, roots, rows, 0, gl::Filter::Nearest, "micro traversal grid");
+    // Each VPL takes rowsPerVpl rows of at most kGridSide roots; a draw covers at most kGridSide rows.
+    constexpr int kGridSide = 4096;
+    const int columns = std::min(roots, kGridSide);
+    const int rowsPerVpl = (roots + columns - 1) / columns;
+    const int vplsPerDraw = std::min(mVpls, std::max(1, kGridSide / rowsPerVpl));
+    const int rows = vplsPerDraw * rowsPerVpl;
+    if (mGrid.width() != columns || mGrid.height() != rows) {
+      mGrid = gl::Texture(gl::Format::R16F, columns, rows, 0, gl::Filter::Nearest, "micro traversal grid");
       mGridTarget = gl::Framebuffer("micro traversal grid");
       mGridTarget.attach(mGrid, 0);
       mGridTarget.finish(1, "micro traversal grid");
@@ -120,8 +123,10 @@ void MicroPass::execute(const FrameContext& c) {
     gl::setDepth(gl::DepthTest::Off, false);
     gl::setCull(gl::Cull::None);
     gl::setColorWrite(false);
-    for (int first = 0; first < mVpls; first += rows) {
-      gl::setViewport(0, 0, roots, std::min(rows, mVpls - first));
+    program.set("uGridColumns", columns);
+    program.set("uRowsPerVpl", rowsPerVpl);
+    for (int first = 0; first < mVpls; first += vplsPerDraw) {
+      gl::setViewport(0, 0, columns, std::min(vplsPerDraw, mVpls - first) * rowsPerVpl);
       program.set("uVplOffset", first);
       gl::drawFullscreenTriangle();
     }

@@ -1,7 +1,10 @@
 #version 450 core
-// Reflective shadow map texel (engine/README.md, Formulas): Φ_p = ρ · I(ω) · ω_p, with ω_p the exact solid angle of the texel
-// of the light's square perspective frustum (the exact value is perspectiveTexelSolidAngle in ManyLightMath.h).
+// Reflective shadow map texel (engine/README.md, Formulas): Φ_p = ρ · I(ω) · ω_p · cos θ_s / cos θ_g, with ω_p the
+// exact solid angle of the texel of the light's square perspective frustum (the exact value is
+// perspectiveTexelSolidAngle in ManyLightMath.h) and the ratio of the light's cosines to the shading and the geometric
+// normal (1 for flat shading; common/shading_normal.glsl); the texel's normal is the geometric one.
 #include "common/media_light.glsl"
+#include "common/shading_normal.glsl"
 #include "common/spot.glsl"
 #include "shared/Bindings.h"
 
@@ -37,11 +40,15 @@ void main() {
   SpotLightGpu light = uSpotLights[uLight];
   vec3 toPoint = vPosition - light.positionCosCutoff.xyz;
   float d = length(toPoint);
+  // Interpolated positions lie in the triangle's plane, and so do their derivatives.
+  vec3 plane = cross(dFdx(vPosition), dFdy(vPosition));
   // Degenerate (zero) vertex normals fall back to the triangle's plane, then to facing the light.
   vec3 n = vNormal;
-  if (!(dot(n, n) > 1e-20)) n = cross(dFdx(vPosition), dFdy(vPosition));
-  n = dot(n, n) > 1e-30 ? normalize(n) : -toPoint / max(d, 1e-30);
+  if (!(dot(n, n) > 1e-20)) n = plane;
+  vec3 toLight = -toPoint / max(d, 1e-30);
+  n = dot(n, n) > 1e-30 ? normalize(n) : toLight;
   if (dot(n, toPoint) > 0.0) n = -n;  // two-sided: the side the light sees
+  vec3 g = facingGeometricNormal(plane, n, toLight);
   vec3 albedo = uAlbedo;
   if (uHasAlbedoTexture != 0) albedo *= texture(uAlbedoTexture, vUv).rgb;
 
@@ -52,7 +59,9 @@ void main() {
 
   float falloff = d > 0.0 ? spotFalloff(light, toPoint / d) : 0.0;
   oPosition = vec4(vPosition, 1.0);
-  oNormal = vec4(n, 1.0);
+  oNormal = vec4(g, 1.0);
   // The medium between the light and the texel dims the flux it reflects (1 without one).
-  oFlux = vec4(albedo * light.intensityCutoff.rgb * (falloff * omega * lightTransmittance(uLight, vPosition)), omega);
+  oFlux = vec4(albedo * light.intensityCutoff.rgb *
+                   (falloff * omega * shadingCosineRatio(g, n, toLight) * lightTransmittance(uLight, vPosition)),
+               omega);
 }

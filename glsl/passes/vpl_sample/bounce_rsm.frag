@@ -1,10 +1,13 @@
 #version 450 core
 // Texel of a further-bounce RSM: the source VPL (flux Φ_j, scaled by 1 / its selection probability) sends
 // Φ_j cos θ / π per steradian; the texel covers ω_p = (4 / (1 + r²)²) · (2 / R)² sr of its paraboloid map, so the
-// surface seen there reflects Φ_p = ρ · Φ_j · cos θ / π · ω_p · τ (τ: the medium between them, 1 without one).
+// surface seen there reflects Φ_p = ρ · Φ_j · cos θ / π · ω_p · τ · cos θ_s / cos θ_g (τ: the medium between them, 1
+// without one; the last factor 1 for flat shading, common/shading_normal.glsl); the texel's normal is the geometric
+// one.
 #include "common/frame.glsl"
 #include "common/math.glsl"
 #include "common/paraboloid.glsl"
+#include "common/shading_normal.glsl"
 // vpl_light: the medium between the source and the texel (marched; vpl_transmittance runs later).
 #include "common/vpl_light.glsl"
 #include "common/vpls.glsl"
@@ -62,9 +65,12 @@ void main() {
   if (uHasAlbedoTexture != 0) albedo *= texture(uAlbedoTexture, vUv).rgb;
   float texelArea = 4.0 / float(uResolution * uResolution);
   float omega = paraboloidSolidAngleDensity(uv) * texelArea;
+  vec3 g = facingGeometricNormal(planeNormal, sn, -dir);
   oPosition = vec4(p, 1.0);
-  oNormal = vec4(sn, 1.0);
-  oFlux = vec4(albedo * vpl.flux.rgb * (sourceScale() * local.z * ML_INV_PI * omega * vplTransmittance(sourceVpl(), vpl, p)),
+  oNormal = vec4(g, 1.0);
+  oFlux = vec4(albedo * vpl.flux.rgb *
+                   (sourceScale() * local.z * ML_INV_PI * omega * shadingCosineRatio(g, sn, -dir) *
+                    vplTransmittance(sourceVpl(), vpl, p)),
                omega);
   gl_FragDepth = clamp(dist / uFar, 0.0, 1.0);
 }
