@@ -75,7 +75,7 @@ void VplSamplePass::registerSettings(PropertyRegistry& r) {
   r.addInt("vpl_sample.count", 1024, 1, ML_MAX_VPLS, "VPLs", "virtual point lights per frame, all bounces together");
   r.addEnum("vpl_sample.strategy", "importance", {"importance", "uniform"},
             "RSM texels chosen in proportion to their flux, or uniformly among the lit ones");
-  r.addInt("vpl_sample.bounces", 4, 1, 8, "",
+  r.addInt("vpl_sample.bounces", 4, 1, 16, "",
            "light bounces the VPLs carry (1: one-bounce indirect; more: further RSMs rendered from VPLs)");
   r.addInt("vpl_sample.seed", 1, 0, 2147483647, "", "seed of the sample pattern's rotation (deterministic)");
   r.addEnum("vpl_sample.temporal", "coherent", {"coherent", "stable", "random"},
