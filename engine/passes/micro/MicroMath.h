@@ -1,5 +1,5 @@
 #pragma once
-// CPU twin of the micro pass's cut traversal (glsl/passes/micro/splat.comp): what one VPL's paraboloid tile holds
+// CPU twin of the micro pass's cut traversal (glsl/passes/micro/splat.glsl): what one VPL's paraboloid tile holds
 // after splatting the point hierarchy (engine/README.md, Formulas: micro-rendering). For every node, in the VPL's
 // frame (z = its normal): a sphere wholly below the VPL's surface (c.z < −r) is skipped with its subtree; an inner
 // node whose sphere, at its nearest distance d − r, spans at most `cut` paraboloid texels (2r / footprint; a thick
