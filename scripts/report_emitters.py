@@ -141,9 +141,9 @@ def parse_sections(text: str) -> set[int]:
 
 
 def run(args, argv):
+    sections = parse_sections(args.sections)
     exe = check_exe(args.exe)
     q = args.quick
-    sections = parse_sections(args.sections)
     size = "32x32" if q else "128x128"
     t_start = time.monotonic()
 

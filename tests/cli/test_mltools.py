@@ -362,6 +362,20 @@ class ScriptsHelp(unittest.TestCase):
                 self.assertEqual(r.returncode, 0, r.stderr)
                 self.assertTrue(r.stdout.startswith(f"usage: {name}"), r.stdout[:200])
 
+    def test_report_emitters_bad_sections(self):
+        """report_emitters.py --sections outside 1..5: exit 2, one line naming the option, no output folder."""
+        env = {bootstrap.ENV_VENV: os.environ[bootstrap.ENV_VENV]} if os.environ.get(bootstrap.ENV_VENV) else {}
+        with tempfile.TemporaryDirectory() as tmp:
+            for bad in ("7", "1,x", ""):
+                with self.subTest(sections=bad):
+                    out = Path(tmp) / "report"
+                    r = run_script("report_emitters.py", "-o", str(out), "--sections", bad, env=env, timeout=120)
+                    self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+                    lines = r.stderr.splitlines()
+                    self.assertEqual(len(lines), 1, r.stderr)
+                    self.assertIn("--sections", lines[0])
+                    self.assertFalse(out.exists())
+
 
 DEFAULT = ["ParseSize", "Tables", "Errors", "PassOrder", "Bootstrap"]
 
