@@ -44,8 +44,17 @@ TEST_F(VplPassesGpu, RsmFluxSumsToAlbedoTimesSpotPower) {
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c] / expected[c], 1.0, 2e-3) << "channel " << c;
 }
 
-TEST_F(VplPassesGpu, RsmTexelsMatchTheClosedForm) {
-  const Scene scene = loadSceneText(floorSceneJson(0.5));
+// The RSM of floorSceneJson(0.5) at 64² with every vertex normal set to `shading` (unit): each texel on the floor,
+// with the floor's geometric normal (0, 1, 0), ω_p in its w and flux ρ I(ω) ω_p · cos θ_s / cos θ_g
+// (glsl/common/shading_normal.glsl; 1 for flat shading), every value finite. Returns the worst relative flux error
+// over the lit texels, how many were checked and the range of cos θ_s / cos θ_g over them.
+struct RsmCheck {
+  double worst = 0.0, minRatio = 1e9, maxRatio = 0.0;
+  int checked = 0;
+};
+RsmCheck checkFloorRsm(const glm::vec3& shading) {
+  Scene scene = loadSceneText(floorSceneJson(0.5));
+  for (Mesh& mesh : scene.meshes) mesh.normals.assign(mesh.positions.size(), shading);
   const int res = 64;
   Renderer renderer(scene, makeSettings(scene, {32, 32}, {"rsm.resolution=" + std::to_string(res)}));
   renderer.render(scene.camera, 0, 0.0);
@@ -54,66 +63,45 @@ TEST_F(VplPassesGpu, RsmTexelsMatchTheClosedForm) {
   const std::vector<float> nrm = renderer.resources().get("rsm.normal").readFloats(0);
   const SpotLight& light = scene.lights[0];
   const double tanHalf = std::tan(glm::radians(double(light.cutoffAngleDeg)) * ML_SPOT_SHADOW_FOV_MARGIN);
-  double worst = 0.0;
-  int checked = 0;
+  RsmCheck r;
   for (int j = 0; j < res; ++j) {
     for (int i = 0; i < res; ++i) {
       const size_t t = (size_t(j) * res + i) * 4;
-      ASSERT_EQ(pos[t + 3], 1.0f);
+      for (int c = 0; c < 4; ++c) EXPECT_TRUE(std::isfinite(flux[t + c]) && std::isfinite(nrm[t + c]));
+      EXPECT_EQ(pos[t + 3], 1.0f);
       EXPECT_NEAR(pos[t + 1], 0.0, 1e-5);
-      EXPECT_NEAR(nrm[t + 1], 1.0, 1e-5) << "normal faces the light";
-      const glm::vec3 p(pos[t], pos[t + 1], pos[t + 2]);
+      EXPECT_NEAR(nrm[t], 0.0, 1e-5) << "the geometric normal";
+      EXPECT_NEAR(nrm[t + 1], 1.0, 1e-5) << "the geometric normal, facing the light";
+      const glm::dvec3 p(pos[t], pos[t + 1], pos[t + 2]);
       const double omega = manylight::perspectiveTexelSolidAngle(i, j, res, tanHalf);
       EXPECT_NEAR(flux[t + 3] / omega, 1.0, 1e-4);
-      const glm::dvec3 expected = 0.5 * glm::dvec3(spotIntensityTowards(light, p)) * omega;
+      const glm::dvec3 toLight = glm::normalize(glm::dvec3(light.position) - p);
+      const double ratio = glm::dot(glm::dvec3(shading), toLight) / toLight.y;
+      const glm::dvec3 expected = 0.5 * glm::dvec3(spotIntensityTowards(light, glm::vec3(p))) * omega * ratio;
       if (expected.x < 1e-3 * double(light.intensity.x) * omega) continue;  // the falloff's edge
-      worst = std::max(worst, relativeError(flux[t], expected.x, 1e-12));
-      ++checked;
+      r.worst = std::max(r.worst, relativeError(flux[t], expected.x, 1e-12));
+      r.minRatio = std::min(r.minRatio, ratio);
+      r.maxRatio = std::max(r.maxRatio, ratio);
+      ++r.checked;
     }
   }
-  EXPECT_GT(checked, res * res / 3);
-  EXPECT_LT(worst, 2e-3) << "worst relative error of Φ_p over " << checked << " lit texels";
+  return r;
+}
+
+TEST_F(VplPassesGpu, RsmTexelsMatchTheClosedForm) {
+  const RsmCheck r = checkFloorRsm(glm::vec3(0.0f, 1.0f, 0.0f));
+  EXPECT_GT(r.checked, 64 * 64 / 3);
+  EXPECT_LT(r.worst, 2e-3) << "worst relative error of Φ_p over " << r.checked << " lit texels";
 }
 
 TEST_F(VplPassesGpu, RsmTexelsOnTiltedShadingNormalsTakeTheGeometricNormal) {
   // The floor with every vertex normal tilted 26.6° toward +x: each texel's normal is the floor's (0, 1, 0) and its
-  // flux ρ I(ω) ω_p · cos θ_s / cos θ_g (glsl/common/shading_normal.glsl), as a path tracer's Lambertian BSDF on
-  // the shading normal reflects.
-  Scene scene = loadSceneText(floorSceneJson(0.5));
-  const glm::vec3 tilted = glm::normalize(glm::vec3(0.5f, 1.0f, 0.0f));
-  for (Mesh& mesh : scene.meshes) mesh.normals.assign(mesh.positions.size(), tilted);
-  const int res = 64;
-  Renderer renderer(scene, makeSettings(scene, {32, 32}, {"rsm.resolution=" + std::to_string(res)}));
-  renderer.render(scene.camera, 0, 0.0);
-  const std::vector<float> flux = renderer.resources().get("rsm.flux").readFloats(0);
-  const std::vector<float> pos = renderer.resources().get("rsm.position").readFloats(0);
-  const std::vector<float> nrm = renderer.resources().get("rsm.normal").readFloats(0);
-  const SpotLight& light = scene.lights[0];
-  const double tanHalf = std::tan(glm::radians(double(light.cutoffAngleDeg)) * ML_SPOT_SHADOW_FOV_MARGIN);
-  double worst = 0.0, minRatio = 1e9, maxRatio = 0.0;
-  int checked = 0;
-  for (int j = 0; j < res; ++j) {
-    for (int i = 0; i < res; ++i) {
-      const size_t t = (size_t(j) * res + i) * 4;
-      ASSERT_EQ(pos[t + 3], 1.0f);
-      EXPECT_NEAR(nrm[t], 0.0, 1e-5) << "the geometric normal";
-      EXPECT_NEAR(nrm[t + 1], 1.0, 1e-5) << "the geometric normal";
-      const glm::dvec3 p(pos[t], pos[t + 1], pos[t + 2]);
-      const glm::dvec3 toLight = glm::normalize(glm::dvec3(light.position) - p);
-      const double ratio = glm::dot(glm::dvec3(tilted), toLight) / toLight.y;
-      const double omega = manylight::perspectiveTexelSolidAngle(i, j, res, tanHalf);
-      const glm::dvec3 expected = 0.5 * glm::dvec3(spotIntensityTowards(light, glm::vec3(p))) * omega * ratio;
-      if (expected.x < 1e-3 * double(light.intensity.x) * omega) continue;  // the falloff's edge
-      worst = std::max(worst, relativeError(flux[t], expected.x, 1e-12));
-      minRatio = std::min(minRatio, ratio);
-      maxRatio = std::max(maxRatio, ratio);
-      ++checked;
-    }
-  }
-  EXPECT_GT(checked, res * res / 3);
-  EXPECT_LT(minRatio, 0.8) << "the test spans ratios on both sides of 1";
-  EXPECT_GT(maxRatio, 1.1);
-  EXPECT_LT(worst, 2e-3) << "worst relative error of Φ_p over " << checked << " lit texels";
+  // flux ρ I(ω) ω_p · cos θ_s / cos θ_g, as a path tracer's Lambertian BSDF on the shading normal reflects.
+  const RsmCheck r = checkFloorRsm(glm::normalize(glm::vec3(0.5f, 1.0f, 0.0f)));
+  EXPECT_GT(r.checked, 64 * 64 / 3);
+  EXPECT_LT(r.minRatio, 0.8) << "the test spans ratios on both sides of 1";
+  EXPECT_GT(r.maxRatio, 1.1);
+  EXPECT_LT(r.worst, 2e-3) << "worst relative error of Φ_p over " << r.checked << " lit texels";
 }
 
 TEST_F(VplPassesGpu, SamplerMatchesItsCpuTwin) {
