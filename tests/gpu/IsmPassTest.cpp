@@ -243,7 +243,6 @@ Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std
   const bool micro = std::find(ismSettings.begin(), ismSettings.end(), "vpl_gather.visibility=micro") != ismSettings.end();
   const std::string pass = micro ? "micro" : "ism";
   const bool diagnose = std::getenv("ML_ISM_DIAGNOSE") != nullptr;
-  const std::vector<Triangle> tris = diagnose && std::getenv("ML_ISM_RAYCAST") ? sceneTriangles(scene) : std::vector<Triangle>{};
   Renderer exact(scene, makeSettings(scene, size, exactSet));
   const LayeredImage exactImage = renderLayers(exact, scene.camera, {"indirect"});
   Renderer imperfect(scene, makeSettings(scene, size, ismSet));
@@ -262,7 +261,10 @@ Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std
   int nc = 0;
   const std::vector<float> pos = readResourceTopDown(exact, "gbuffer.position", &nc);
   const std::vector<float> nrm = readResourceTopDown(exact, "gbuffer.normal", &nc);
-  const std::optional<RayCastVisibility> rays = truth ? std::optional<RayCastVisibility>(scene) : std::nullopt;
+  // Ray casts for `truth`, and for ML_ISM_DIAGNOSE's split of the disagreements with ML_ISM_RAYCAST.
+  const bool castDisagreements = diagnose && std::getenv("ML_ISM_RAYCAST");
+  const std::optional<RayCastVisibility> rays =
+      truth || castDisagreements ? std::optional<RayCastVisibility>(scene) : std::nullopt;
   Agreement a;
   for (size_t i = 0; i < pos.size() / 4; ++i) {
     if (pos[i * 4 + 3] == 0.0f) continue;
@@ -278,7 +280,7 @@ Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std
       const double vi = ismLookup(ismAtlas, *layout, far, is.getFloat(pass + ".depth_bias"),
                                   is.getFloat(pass + ".normal_offset"), v, y, n, x, nx);
       ++a.lookups;
-      if (rays) {
+      if (truth) {
         const bool clear = rays->clear(x, y);
         ++a.truthLookups;
         a.exactTruth += (ve >= 0.5) == clear;
@@ -309,18 +311,17 @@ Agreement ismAgreement(const Scene& scene, glm::ivec2 size, int count, const std
         (ve >= 0.5 ? a.falseCos : a.leakCos)[cb]++;
         (ve >= 0.5 ? a.falseDist : a.leakDist)[db]++;
         (ve >= 0.5 ? a.falseRim : a.leakRim)[rb]++;
-        if (!tris.empty()) {
-          const glm::dvec3 d = (y - x) / glm::length(y - x);
-          const bool blocked = occluded(tris, x, d, 1e-3 * glm::length(y - x), glm::length(y - x) * (1.0 - 1e-3));
+        if (castDisagreements) {
+          const bool blocked = !rays->clear(x, y);
           (ve >= 0.5 ? a.falseTruth : a.leakTruth)[blocked ? 1 : 0]++;
           static int printed = 0;
           if (ve >= 0.5 && !blocked && gap > 16 && printed < 12 && std::getenv("ML_ISM_PRINT")) {
             ++printed;
-            const Hit hit = closestHit(tris, y, (x - y) / glm::length(x - y), 1e-6);
+            const float hit = rays->bvh.rayCast(glm::vec3(y), glm::vec3((x - y) / glm::length(x - y)), 0, 1e-6f).first;
             std::printf("  phantom: vpl %d y (%.3f %.3f %.3f) n (%.2f %.2f %.2f) x (%.3f %.3f %.3f) nx (%.2f %.2f %.2f) "
                         "dist %.3f stored %.3f uv (%.3f %.3f) first hit y->x %.3f\n",
                         v, y.x, y.y, y.z, n.x, n.y, n.z, x.x, x.y, x.z, nx.x, nx.y, nx.z, dist, nearest, uv.x, uv.y,
-                        hit.t);
+                        double(hit));
           }
         }
       }
