@@ -105,8 +105,9 @@ void MicroPass::execute(const FrameContext& c) {
     program.set("uFar", c.gpuScene.diameter());
     program.set("uCut", float(c.settings.getFloat("micro.cut")));
   }
-  if (roots > 0 && !fragment) gl::dispatchCompute((roots + ML_MICRO_GROUP - 1) / ML_MICRO_GROUP, mVpls, 1);
-  if (roots > 0 && fragment) {
+  if (roots > 0 && !fragment) {
+    gl::dispatchCompute((roots + ML_MICRO_GROUP - 1) / ML_MICRO_GROUP, mVpls, 1);
+  } else if (roots > 0) {
     // Each VPL takes rowsPerVpl rows of at most kGridSide roots; a draw covers at most kGridSide rows.
     constexpr int kGridSide = 4096;
     const int columns = std::min(roots, kGridSide);
