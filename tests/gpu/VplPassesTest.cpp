@@ -445,6 +445,37 @@ TEST_F(VplPassesGpu, IntegratingSphereIndirectIsUniformAndAnalytic) {
   EXPECT_NEAR(kept / all, 0.1 / 0.25, 0.01);
 }
 
+TEST_F(VplPassesGpu, IntegratingSphereTailGivesEveryBounce) {
+  // Every bounce in an integrating sphere keeps ρ of the flux, so the tail is exact: 2 or 3 bounces with
+  // vpl_sample.tail give the infinite-bounce irradiance ρE/(1 − ρ); a ratio clamped to 0.25 gives bounce 2 × 4/3.
+  const Scene scene = loadSceneFile(shippedScene("integrating_sphere.json"));
+  const double rho = 0.5, radius = 1.0;
+  const double e = spotTotalPower(scene.lights[0]).x / (4.0 * kPi * radius * radius);
+  const glm::ivec2 size(32, 32);
+  struct Case {
+    int bounces;
+    double maxRatio, expected;
+  };
+  for (const Case& k : {Case{2, 0.95, rho * e / (1.0 - rho)}, Case{3, 0.95, rho * e / (1.0 - rho)},
+                        Case{2, 0.25, rho * e * (1.0 + rho / 0.75)}}) {
+    Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=2048", "vpl_gather.bound=inf",
+                                                        "vpl_gather.visibility=none", "vpl_sample.tail=true",
+                                                        "vpl_sample.tail_max_ratio=" + std::to_string(k.maxRatio),
+                                                        "vpl_sample.bounces=" + std::to_string(k.bounces)}));
+    const LayeredImage img = renderLayers(renderer, scene.camera, {"indirect", "albedo"});
+    double sum = 0.0;
+    for (size_t i = 0; i < layer(img, "indirect").data.size(); i += 4) {
+      const double albedo = layer(img, "albedo").data[i];
+      ASSERT_GT(albedo, 0.0);
+      sum += layer(img, "indirect").data[i] * kPi / albedo;
+    }
+    const double mean = sum / double(size.x * size.y);
+    std::printf("integrating sphere, %d bounces + tail (r ≤ %.2f): mean E %.5f, analytic %.5f (ratio %.4f)\n",
+                k.bounces, k.maxRatio, mean, k.expected, mean / k.expected);
+    EXPECT_NEAR(mean / k.expected, 1.0, 0.01) << k.bounces << " bounces, r ≤ " << k.maxRatio;
+  }
+}
+
 TEST_F(VplPassesGpu, ExactVisibilityDoesNotShadowTheSphere) {
   // A concave, curved receiver lit by VPLs on the same surface: the hardest case for shadow-map bias.
   const Scene scene = loadSceneFile(shippedScene("integrating_sphere.json"));

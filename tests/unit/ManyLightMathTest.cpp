@@ -159,6 +159,27 @@ TEST(ManyLightSampling, CountsPerBounceAndSourceSelection) {
   for (int c : chosen) EXPECT_NEAR(double(c) / trials, double(sources) / previous, 2e-3);
 }
 
+TEST(ManyLightSampling, TailSumsTheGeometricSeriesOfTheLastBounce) {
+  // Bounces 1..B kept, the rest Φ_B (r + r² + …): with every bounce keeping r of the flux, Σ_{k≥1} r^k = r/(1 − r).
+  for (double r : {0.0, 0.25, 0.5, 0.9}) {
+    double sum = 0.0, phi = 1.0;
+    const int bounces = 3;
+    for (int b = 1; b <= bounces; ++b) {
+      phi *= r;
+      const glm::dvec3 s = b == bounces ? tailScale(glm::dvec3(phi / r), glm::dvec3(phi), 0.95) : glm::dvec3(1.0);
+      if (r > 0.0) sum += phi * s.x;
+    }
+    EXPECT_NEAR(sum, r / (1.0 - r), 1e-12) << "r = " << r;
+  }
+  // Per channel; clamped to the largest ratio; an empty previous bounce or a growing one never blows up.
+  const glm::dvec3 s = tailScale({1.0, 2.0, 0.0}, {0.5, 2.5, 1.0}, 0.8);
+  EXPECT_DOUBLE_EQ(s.x, 2.0);
+  EXPECT_DOUBLE_EQ(s.y, 5.0);  // r = 1.25 clamped to 0.8
+  EXPECT_DOUBLE_EQ(s.z, 1.0);  // nothing before it: no tail
+  EXPECT_DOUBLE_EQ(tailScale({1.0, 1.0, 1.0}, {-1.0, 0.0, 1e30}, 0.5).x, 1.0);
+  EXPECT_DOUBLE_EQ(tailScale({1.0, 1.0, 1.0}, {-1.0, 0.0, 1e30}, 0.5).z, 2.0);
+}
+
 TEST(ManyLightSampling, ImportanceAndUniformSamplersAreUnbiased) {
   // Two RSM layers of random flux (some texels dark); the estimator Σ_i Φ_i f(p_i) over N VPLs must average,
   // over seeds, to the full sum Σ_p Φ_p f(p) (mean within 4 standard errors).

@@ -124,6 +124,20 @@ inline std::vector<int> vplCountsPerBounce(int total, int bounces) {
   return counts;
 }
 
+// The infinite-bounce tail (vpl_sample.tail): the last bounce's VPLs also stand for every bounce after it, whose
+// flux is assumed to fall off geometrically at the ratio of the last two bounces. Per channel r = Φ_B / Φ_{B−1}
+// (0 when Φ_{B−1} is 0), clamped to [0, maxRatio] (< 1); the last bounce's flux is multiplied by 1 / (1 − r).
+// Exact where every bounce keeps the same fraction of the flux (an integrating sphere: r = ρ). The GPU twin is
+// glsl/passes/vpl_sample/tail.comp.
+inline glm::dvec3 tailScale(const glm::dvec3& previous, const glm::dvec3& last, double maxRatio) {
+  glm::dvec3 scale(1.0);
+  for (int c = 0; c < 3; ++c) {
+    const double r = previous[c] > 0.0 ? std::clamp(last[c] / previous[c], 0.0, maxRatio) : 0.0;
+    scale[c] = 1.0 / (1.0 - r);
+  }
+  return scale;
+}
+
 // Which VPL of the previous bounce (of `previousCount`) source s of `sources` continues: stratified with one
 // random offset, so each previous VPL is chosen with probability sources / previousCount; its flux is scaled by
 // the inverse of that.

@@ -78,6 +78,11 @@ void VplSamplePass::registerSettings(PropertyRegistry& r) {
   r.addInt("vpl_sample.bounces", 4, 1, 16, "",
            "light bounces the VPLs carry (1: one-bounce indirect; more: further RSMs rendered from VPLs)");
   r.addInt("vpl_sample.seed", 1, 0, 2147483647, "", "seed of the sample pattern's rotation (deterministic)");
+  r.addBool("vpl_sample.tail", false,
+            "the last bounce's VPLs also carry every later bounce: their flux × 1/(1 − r), r per channel the flux "
+            "ratio of the last two bounces (needs vpl_sample.bounces ≥ 2)");
+  r.addFloat("vpl_sample.tail_max_ratio", 0.95, 0.0, 0.99, "",
+             "vpl_sample.tail: the bounce-to-bounce flux ratio r is clamped to at most this (the tail to 1/(1 − r))");
   r.addEnum("vpl_sample.temporal", "coherent", {"coherent", "stable", "random"},
             "coherent: the same stratified pattern every frame, so VPLs slide with a moving light: first-bounce ones "
             "by one stratified warp; further-bounce ones shared among the sources in proportion to their weights "
@@ -106,6 +111,7 @@ VplSamplePass::VplSamplePass()
     : mWeights({{gl::Stage::Compute, "passes/vpl_sample/weights.comp"}}, "", "vpl_sample weights"),
       mPyramid({{gl::Stage::Compute, "passes/vpl_sample/pyramid.comp"}}, "", "vpl_sample pyramid"),
       mSample({{gl::Stage::Compute, "passes/vpl_sample/sample.comp"}}, "", "vpl_sample sample"),
+      mTail({{gl::Stage::Compute, "passes/vpl_sample/tail.comp"}}, "", "vpl_sample tail"),
       mBounceRsm({{gl::Stage::Vertex, "passes/vpl_sample/bounce_rsm.vert"},
                   {gl::Stage::Fragment, "passes/vpl_sample/bounce_rsm.frag"}},
                  "", "vpl_sample bounce RSM"),
@@ -121,6 +127,7 @@ bool VplSamplePass::reloadShaders() {
   bool ok = mWeights.reload();
   ok = mPyramid.reload() && ok;
   ok = mSample.reload() && ok;
+  ok = mTail.reload() && ok;
   ok = mBouncePoints.reload() && ok;
   ok = mBounceMicro.reload() && ok;
   ok = mBounceMicroResolve.reload() && ok;
@@ -522,6 +529,25 @@ void VplSamplePass::execute(const FrameContext& c) {
     }
     shared = continuePaths(previousFirst, previousCount, shared, counts[size_t(b)], first, b + 1, b + 1);
   }
+  if (c.settings.getBool("vpl_sample.tail")) applyTail(counts, c);
+}
+
+void VplSamplePass::applyTail(const std::vector<int>& counts, const FrameContext& c) {
+  // The last bounce with VPLs, and the one before it (both must have some).
+  int last = int(counts.size()) - 1;
+  while (last >= 1 && counts[size_t(last)] == 0) --last;
+  if (last < 1 || counts[size_t(last - 1)] == 0) return;
+  int first = 0;
+  for (int b = 0; b < last - 1; ++b) first += counts[size_t(b)];
+  c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);
+  mTail.use();
+  mTail.set("uPreviousFirst", first);
+  mTail.set("uPreviousCount", counts[size_t(last - 1)]);
+  mTail.set("uLastFirst", first + counts[size_t(last - 1)]);
+  mTail.set("uLastCount", counts[size_t(last)]);
+  mTail.set("uMaxRatio", float(c.settings.getFloat("vpl_sample.tail_max_ratio")));
+  gl::dispatchCompute(1, 1, 1);
+  gl::memoryBarrierAll();
 }
 
 }  // namespace ml

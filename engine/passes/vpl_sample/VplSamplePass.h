@@ -63,9 +63,11 @@ class VplSamplePass final : public Pass {
   void buildBouncePoints(const FrameContext& c, int pointsPerSource, int sources);
   // Scenes with a medium: the random walks (CPU, MediaWalk.h) uploaded after the surface VPLs.
   void walkMedium(const FrameContext& c);
+  // vpl_sample.tail: the last bounce's flux × 1/(1 − r) (tail.comp); counts as vplCountsPerBounce.
+  void applyTail(const std::vector<int>& counts, const FrameContext& c);
   static void bindBounceTransmittance(const FrameContext& c, gl::Program& program);
 
-  gl::Program mWeights, mPyramid, mSample, mBounceRsm, mBouncePoints, mBounceMicro, mBounceMicroResolve;
+  gl::Program mWeights, mPyramid, mSample, mTail, mBounceRsm, mBouncePoints, mBounceMicro, mBounceMicroResolve;
   MicroHierarchyGpu mMicro;       // bounce_visibility = micro
   gl::Buffer mMicroDepth, mMicroNodes;  // per texel of every layer: nearest distance bits, the node that has it
   gl::Buffer mSourceList;                // per layer: its source VPL (sources spread evenly)
