@@ -123,6 +123,9 @@ inline Settings makeSettings(const Scene& scene, glm::ivec2 size,
   // the other passes without it, and the SSBC tests at one receiver per pixel unless they set otherwise.
   if (!scene.render.has("ssbc.iterations")) s.set("ssbc.iterations", 0);
   if (!scene.render.has("ssbc.scale")) s.set("ssbc.scale", 1);
+  // The infinite-bounce tail is on by default since 2026-12-25; the pass tests compare vpl_sample.bounces bounces
+  // with their truncated closed forms unless they set it.
+  if (!scene.render.has("vpl_sample.tail")) s.set("vpl_sample.tail", false);
   for (const std::string& o : overrides) s.setFromString(o, "test");
   return s;
 }

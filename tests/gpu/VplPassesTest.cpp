@@ -445,6 +445,46 @@ TEST_F(VplPassesGpu, IntegratingSphereIndirectIsUniformAndAnalytic) {
   EXPECT_NEAR(kept / all, 0.1 / 0.25, 0.01);
 }
 
+TEST_F(VplPassesGpu, ShadingNormalsIntoTheSurfaceDoNotShadowIt) {
+  // A floor and a wall facing it, the spot on the wall; nothing occludes anything, so exact visibility must give
+  // what no visibility gives. The floor's vertex normals lean toward the wall and away from the camera, so the
+  // two-sided rule turns them to point under the floor (and toward the wall, which still lights it): offset
+  // along them every shadow lookup would start under the floor and see it (measured before the fix: 0.145 of the light).
+  const std::string json = R"({"version": 1,
+    "camera": {"position": [0, 3, -0.5], "target": [0, 0, 1.2], "up": [0, 1, 0], "fov_y_deg": 40},
+    "materials": {"grey": {"albedo": [0.5, 0.5, 0.5]}},
+    "objects": [
+      {"type": "quad", "name": "floor", "material": "grey", "size": [4, 4], "transform": {"rotate_deg": [1, 0, 0, -90]}},
+      {"type": "quad", "name": "wall", "material": "grey", "size": [4, 4], "transform": {"translate": [0, 2, -1]}}],
+    "lights": [{"type": "spot", "position": [0, 1.5, 1.5], "direction": [0, 0, -1], "intensity": [5, 5, 5],
+                "cutoff_angle_deg": 40, "beam_width_deg": 30}],
+    "render": {"size": [32, 32]}})";
+  Scene scene = loadSceneText(json);
+  const glm::vec3 lean = glm::normalize(glm::vec3(0.0f, 0.3f, 0.95f));
+  scene.meshes[0].normals.assign(scene.meshes[0].positions.size(), lean);
+  double sums[2] = {0.0, 0.0};
+  int into = 0;
+  for (int k = 0; k < 2; ++k) {
+    Renderer renderer(scene, makeSettings(scene, {32, 32}, {"vpl_sample.count=256", "vpl_sample.bounces=1",
+                                                            "vpl_gather.bound=inf",
+                                                            std::string("vpl_gather.visibility=") + (k ? "none" : "exact")}));
+    const LayeredImage img = renderLayers(renderer, scene.camera, {"indirect", "normal"});
+    const auto pixels = floorPixels(renderer);
+    ASSERT_GT(pixels.size(), size_t(32 * 32 / 2));
+    into = 0;
+    for (const FloorPixel& p : pixels) {
+      into += layer(img, "normal").at(p.x, p.y, 1) < 0.0;
+      sums[k] += layer(img, "indirect").at(p.x, p.y, 0);
+    }
+  }
+  const double sumExact = sums[0], sumNone = sums[1];
+  std::printf("floor with normals into it: %d pixels, exact / no visibility = %.4f\n", into, sumExact / sumNone);
+  ASSERT_GT(into, 200) << "the floor's shading normals point under it";
+  ASSERT_GT(sumNone, 0.0);
+  EXPECT_GT(sumExact / sumNone, 0.97);
+  EXPECT_LE(sumExact / sumNone, 1.0 + 1e-6);
+}
+
 TEST_F(VplPassesGpu, IntegratingSphereTailGivesEveryBounce) {
   // Every bounce in an integrating sphere keeps ρ of the flux, so the tail is exact: 2 or 3 bounces with
   // vpl_sample.tail give the infinite-bounce irradiance ρE/(1 − ρ); a ratio clamped to 0.25 gives bounce 2 × 4/3.

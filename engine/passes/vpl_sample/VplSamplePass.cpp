@@ -78,7 +78,7 @@ void VplSamplePass::registerSettings(PropertyRegistry& r) {
   r.addInt("vpl_sample.bounces", 4, 1, 16, "",
            "light bounces the VPLs carry (1: one-bounce indirect; more: further RSMs rendered from VPLs)");
   r.addInt("vpl_sample.seed", 1, 0, 2147483647, "", "seed of the sample pattern's rotation (deterministic)");
-  r.addBool("vpl_sample.tail", false,
+  r.addBool("vpl_sample.tail", true,
             "the last bounce's VPLs also carry every later bounce: their flux × 1/(1 − r), r per channel the flux "
             "ratio of the last two bounces (needs vpl_sample.bounces ≥ 2)");
   r.addFloat("vpl_sample.tail_max_ratio", 0.95, 0.0, 0.99, "",

@@ -13,6 +13,7 @@
 #include "common/compact.glsl"
 #include "common/frame.glsl"
 #include "common/vpl_light.glsl"
+#include "common/view.glsl"
 #include "common/vpl_visibility.glsl"
 #include "shared/Bindings.h"
 
@@ -42,7 +43,9 @@ layout(location = 2) out vec4 oEmitter;   // rgb: the part of E_b from emitter V
 // Receivers nearer to a VPL than √this get nothing from it (m²); ManyLightMath.h kVplMinDistance2.
 const float ML_VPL_MIN_DISTANCE2 = 1e-10;
 
-void gatherOne(int i, vec3 x, vec3 nx, inout vec3 bounded, inout vec3 residual, inout vec3 emitter) {
+// no: the normal the shadow lookups offset the receiver along (nx, or the geometric normal where nx points into
+// the surface).
+void gatherOne(int i, vec3 x, vec3 nx, vec3 no, inout vec3 bounded, inout vec3 residual, inout vec3 emitter) {
   VplGpu vpl = uVpls[i];
   if (vpl.positionBounce.w == 0.0) return;
   vec3 d = vpl.positionBounce.xyz - x;
@@ -66,7 +69,7 @@ void gatherOne(int i, vec3 x, vec3 nx, inout vec3 bounded, inout vec3 residual, 
     kernel = cosX * cosY / d2;
     e = vpl.flux.rgb * ML_INV_PI;
   }
-  float v = vplVisibility(i, vpl, x, nx);
+  float v = vplVisibility(i, vpl, x, no);
   if (v <= 0.0) return;
   e *= v * vplTransmittance(i, vpl, x);
   vec3 b = e * (uBound < 0.0 ? kernel : min(kernel, uBound));
@@ -76,6 +79,26 @@ void gatherOne(int i, vec3 x, vec3 nx, inout vec3 bounded, inout vec3 residual, 
     bounded += b;
   }
   if (uBound >= 0.0) residual += e * max(kernel - uBound, 0.0);
+}
+
+// The geometric normal at texel p of level uLevel from its neighbours' positions (on each axis the nearer one, so
+// an edge's far side does not count), facing the camera; nx where the neighbours give none.
+vec3 geometricNormal(ivec2 p, vec3 x, vec3 nx) {
+  ivec2 size = textureSize(uPosition, uLevel);
+  vec3 axes[2];
+  for (int a = 0; a < 2; ++a) {
+    ivec2 step = a == 0 ? ivec2(1, 0) : ivec2(0, 1);
+    vec4 lo = all(greaterThanEqual(p - step, ivec2(0))) ? texelFetch(uPosition, p - step, uLevel) : vec4(0.0);
+    vec4 hi = all(lessThan(p + step, size)) ? texelFetch(uPosition, p + step, uLevel) : vec4(0.0);
+    vec3 dlo = x - lo.xyz, dhi = hi.xyz - x;
+    bool useLo = lo.w > 0.0 && (hi.w == 0.0 || dot(dlo, dlo) < dot(dhi, dhi));
+    axes[a] = useLo ? dlo : hi.w > 0.0 ? dhi : vec3(0.0);
+  }
+  vec3 n = cross(axes[0], axes[1]);
+  float len = length(n);
+  if (!(len > 0.0)) return nx;
+  n /= len;
+  return dot(n, uView.positionNear.xyz - x) < 0.0 ? -n : n;
 }
 
 void main() {
@@ -93,6 +116,11 @@ void main() {
   if (position.w == 0.0) return;
   vec3 x = position.xyz;
   vec3 nx = texelFetch(uNormal, pixel, uLevel).xyz;
+  // A shading normal can point into its surface (a vertex normal tilted far from the face, turned to the camera's
+  // side by the two-sided rule): offset along it, every shadow lookup would start under the surface and see it.
+  vec3 no = nx;
+  vec3 ng = geometricNormal(pixel, x, nx);
+  if (dot(nx, ng) < 0.0) no = ng;
   int k = uInterleave, kk = k * k;
   int subset = (pixel.x % k) + k * (pixel.y % k);
   vec3 bounded = vec3(0.0), residual = vec3(0.0), emitter = vec3(0.0);
@@ -109,13 +137,13 @@ void main() {
         mask &= mask - 1u;
         if (i % kk != subset) continue;
         ++kept;
-        gatherOne(i, x, nx, bounded, residual, emitter);
+        gatherOne(i, x, nx, no, bounded, residual, emitter);
       }
     }
     int slots = max((uCount - subset + kk - 1) / kk, 0);
     culled = slots > 0 ? 1.0 - float(kept) / float(slots) : 0.0;
   } else {
-    for (int i = subset; i < uCount; i += kk) gatherOne(i, x, nx, bounded, residual, emitter);
+    for (int i = subset; i < uCount; i += kk) gatherOne(i, x, nx, no, bounded, residual, emitter);
   }
   float scale = float(kk);
   oBounded = vec4(bounded * scale, 1.0);
