@@ -125,7 +125,7 @@ inline Settings makeSettings(const Scene& scene, glm::ivec2 size,
   if (!scene.render.has("ssbc.scale")) s.set("ssbc.scale", 1);
   // The infinite-bounce tail is on by default since 2026-12-25; the pass tests compare vpl_sample.bounces bounces
   // with their truncated closed forms unless they set it.
-  if (!scene.render.has("vpl_sample.tail")) s.set("vpl_sample.tail", false);
+  if (!scene.render.has("vpl_sample.tail")) s.set("vpl_sample.tail", "off");
   for (const std::string& o : overrides) s.setFromString(o, "test");
   return s;
 }

@@ -499,7 +499,7 @@ TEST_F(VplPassesGpu, IntegratingSphereTailGivesEveryBounce) {
   for (const Case& k : {Case{2, 0.95, rho * e / (1.0 - rho)}, Case{3, 0.95, rho * e / (1.0 - rho)},
                         Case{2, 0.25, rho * e * (1.0 + rho / 0.75)}}) {
     Renderer renderer(scene, makeSettings(scene, size, {"vpl_sample.count=2048", "vpl_gather.bound=inf",
-                                                        "vpl_gather.visibility=none", "vpl_sample.tail=true",
+                                                        "vpl_gather.visibility=none", "vpl_sample.tail=on",
                                                         "vpl_sample.tail_max_ratio=" + std::to_string(k.maxRatio),
                                                         "vpl_sample.bounces=" + std::to_string(k.bounces)}));
     const LayeredImage img = renderLayers(renderer, scene.camera, {"indirect", "albedo"});

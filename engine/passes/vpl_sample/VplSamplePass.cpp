@@ -78,9 +78,10 @@ void VplSamplePass::registerSettings(PropertyRegistry& r) {
   r.addInt("vpl_sample.bounces", 4, 1, 16, "",
            "light bounces the VPLs carry (1: one-bounce indirect; more: further RSMs rendered from VPLs)");
   r.addInt("vpl_sample.seed", 1, 0, 2147483647, "", "seed of the sample pattern's rotation (deterministic)");
-  r.addBool("vpl_sample.tail", true,
-            "the last bounce's VPLs also carry every later bounce: their flux × 1/(1 − r), r per channel the flux "
-            "ratio of the last two bounces (needs vpl_sample.bounces ≥ 2)");
+  r.addEnum("vpl_sample.tail", "auto", {"auto", "on", "off"},
+            "on: the last bounce's VPLs also carry every later bounce: their flux × 1/(1 − r), r per channel the flux "
+            "ratio of the last two bounces (needs vpl_sample.bounces ≥ 2); auto: on unless vpl_sample.bounce_visibility "
+            "is ism (imperfect bounce RSMs overcount each bounce's flux, and the tail would multiply it)");
   r.addFloat("vpl_sample.tail_max_ratio", 0.95, 0.0, 0.99, "",
              "vpl_sample.tail: the bounce-to-bounce flux ratio r is clamped to at most this (the tail to 1/(1 − r))");
   r.addEnum("vpl_sample.temporal", "coherent", {"coherent", "stable", "random"},
@@ -529,7 +530,8 @@ void VplSamplePass::execute(const FrameContext& c) {
     }
     shared = continuePaths(previousFirst, previousCount, shared, counts[size_t(b)], first, b + 1, b + 1);
   }
-  if (c.settings.getBool("vpl_sample.tail")) applyTail(counts, c);
+  const std::string tail = c.settings.getEnum("vpl_sample.tail");
+  if (tail == "on" || (tail == "auto" && bounceVisibility != "ism")) applyTail(counts, c);
 }
 
 void VplSamplePass::applyTail(const std::vector<int>& counts, const FrameContext& c) {
