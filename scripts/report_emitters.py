@@ -11,7 +11,7 @@ same scene, size and camera):
      panels): combined vs Mitsuba `full` (energy ratio, relMSE of 4x4-block means) and our direct light (emission +
      direct + emitter_direct) vs Mitsuba `direct` (max_depth 2), for the defaults and for the proof configuration
      (render.samples 16, ssbc.iterations 2; and with render.resample_vpls, 16 VPL sets averaged), with
-     vpl_sample.bounces 4 and 8.
+     vpl_sample.bounces 4 and 8, the defaults without the tail (vpl_sample.tail off), and 2048 VPLs.
   2. gltf_emissive_strength: the mean emission of each of the five quads (ours and Mitsuba's direct over the same
      pixels), in ratio to the first.
   3. Anti-aliasing, cornell_spot: direct (emission + direct) whole-image energy against Mitsuba `direct` at 128x128
@@ -20,11 +20,12 @@ same scene, size and camera):
      the reference (the 50 % crossing between the plateaus 2-3 px either side, from the pixels' coverage), ours
      minus Mitsuba's, mean and mean absolute (px).
   4. Unclamped indirect (b = inf, 4096 VPLs, exact visibility and ISM — at its default ism.depth_bias and at 2 —,
-     bounces 4 and 8, render.samples 4) against
+     bounces 4 and 8, render.samples 4; and exact without the tail at 4) against
      Mitsuba `indirect` on cornell_spot and cornell_spot_corner (the spot aimed into an upper corner), and ISM over
      exact.
   5. The integrating sphere lit by an emissive patch (integrating_sphere_emitter): the mean irradiance from the
-     emitter and from three bounces against the closed forms Φ/(4πR²) and ρE(1 − ρ³)/(1 − ρ).
+     emitter and from three bounces against the closed forms Φ/(4πR²) and ρE(1 − ρ³)/(1 − ρ) (vpl_sample.tail off),
+     and from three bounces with the tail against every bounce's ρE/(1 − ρ).
 
 Writes DIR/report_emitters.md and DIR/report_emitters.csv; prints the tables. --quick: 32x32 renders and few
 configurations (a smoke test; the numbers mean little). --sections 1,4 runs only those sections (default all).
@@ -158,10 +159,12 @@ def run(args, argv):
         if 1 in sections:
             body = []
             resampled = PROOF + ["render.resample_vpls=true"]
-            configs = [("defaults", []), ("bounces 8", ["vpl_sample.bounces=8"]),
+            configs = [("defaults", []), ("defaults, no tail", ["vpl_sample.tail=off"]),
+                       ("bounces 8", ["vpl_sample.bounces=8"]),
                        ("samples 16, ssbc 2", PROOF), ("samples 16, ssbc 2, bounces 8", PROOF + ["vpl_sample.bounces=8"]),
                        ("samples 16 + new VPLs, ssbc 2", resampled),
-                       ("samples 16 + new VPLs, ssbc 2, bounces 8", resampled + ["vpl_sample.bounces=8"])]
+                       ("samples 16 + new VPLs, ssbc 2, bounces 8", resampled + ["vpl_sample.bounces=8"]),
+                       ("samples 16 + new VPLs, ssbc 2, 2048 VPLs", resampled + ["vpl_sample.count=2048"])]
             if q:
                 configs = configs[:1]
             for scene in ("gltf_cornell_original_emitter", "gltf_cornell_suzanne_emitter"):
@@ -254,8 +257,11 @@ def run(args, argv):
                 for bounces in ((4,) if q else (4, 8)):
                     # The ISM at its default depth bias and at 2 texels (the bias that balances its false shadows
                     # near the corners against its leaks).
-                    for vis, label, extra in (("exact", "exact", []), ("ism", "ism", []),
-                                              ("ism", "ism depth_bias 2", ["ism.depth_bias=2"])):
+                    variants = [("exact", "exact", []), ("ism", "ism", []),
+                                ("ism", "ism depth_bias 2", ["ism.depth_bias=2"])]
+                    if bounces == 4:
+                        variants.append(("exact", "exact no tail", ["vpl_sample.tail=off"]))
+                    for vis, label, extra in variants:
                         name = f"{label}, {bounces} bounces"
                         out = tmp / f"{scene}__indirect_{label.replace(' ', '_')}_{bounces}.exr"
                         t = render(exe, scene, out, size, base + [f"vpl_gather.visibility={vis}",
@@ -273,20 +279,25 @@ def run(args, argv):
 
         # 5. Integrating sphere.
         if 5 in sections:
-            out = tmp / "integrating_sphere_emitter.exr"
-            t = render(exe, "integrating_sphere_emitter", out, "48x48",
-                       ["vpl_sample.count=2048", "emitters.count=1024", "vpl_gather.bound=inf", "vpl_sample.bounces=3"])
-            L = layers(out, ["emitter_direct", "indirect"])
             rho, e0 = 0.5, np.pi * 400 * 0.05 ** 2 / (4 * np.pi)
-            ed = float(L["emitter_direct"][..., 0].mean()) * np.pi / rho
-            ei = float(L["indirect"][..., 0].mean()) * np.pi / rho
-            ee = e0 * rho * (1 - rho ** 3) / (1 - rho)
-            record(5, "integrating_sphere_emitter", "3 bounces", "direct / closed form", ed / e0, "1", t)
-            record(5, "integrating_sphere_emitter", "3 bounces", "indirect / closed form", ei / ee, "1", t)
+            rows = []
+            # Three bounces without the tail: ρE(1 − ρ³)/(1 − ρ); with it (the default) every bounce: ρE/(1 − ρ).
+            for tail, label, ee in (("off", "3 bounces", e0 * rho * (1 - rho ** 3) / (1 - rho)),
+                                    ("on", "3 bounces + tail", e0 * rho / (1 - rho))):
+                out = tmp / f"integrating_sphere_emitter_tail_{tail}.exr"
+                t = render(exe, "integrating_sphere_emitter", out, "48x48",
+                           ["vpl_sample.count=2048", "emitters.count=1024", "vpl_gather.bound=inf",
+                            "vpl_sample.bounces=3", f"vpl_sample.tail={tail}"])
+                L = layers(out, ["emitter_direct", "indirect"])
+                ed = float(L["emitter_direct"][..., 0].mean()) * np.pi / rho
+                ei = float(L["indirect"][..., 0].mean()) * np.pi / rho
+                if tail == "off":
+                    record(5, "integrating_sphere_emitter", label, "direct / closed form", ed / e0, "1", t)
+                    rows.append(["from the patch", fmt(ed, 5), fmt(e0, 5), fmt(ed / e0, 4)])
+                record(5, "integrating_sphere_emitter", label, "indirect / closed form", ei / ee, "1", t)
+                rows.append([label, fmt(ei, 5), fmt(ee, 5), fmt(ei / ee, 4)])
             md += section("5. Integrating sphere lit by an emissive patch (exact visibility, b = inf)",
-                          ["term", "ours (irradiance)", "closed form", "ratio"],
-                          [["from the patch", fmt(ed, 5), fmt(e0, 5), fmt(ed / e0, 4)],
-                           ["3 bounces", fmt(ei, 5), fmt(ee, 5), fmt(ei / ee, 4)]])
+                          ["term", "ours (irradiance)", "closed form", "ratio"], rows)
 
         head = ["# Emitters, anti-aliasing and unclamped energy against Mitsuba\n",
                 f"- `{' '.join(['scripts/report_emitters.py'] + argv)}`, {os.cpu_count()} CPU cores, "
