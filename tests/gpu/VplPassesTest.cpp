@@ -445,6 +445,37 @@ TEST_F(VplPassesGpu, IntegratingSphereIndirectIsUniformAndAnalytic) {
   EXPECT_NEAR(kept / all, 0.1 / 0.25, 0.01);
 }
 
+TEST_F(VplPassesGpu, AutomaticTailOnlyWhereItsRatioRestsOnEnoughSources) {
+  // The last bounce's flux (2 bounces in the integrating sphere) with vpl_sample.tail off, on and auto: on scales it
+  // by 1/(1 − r), r = Φ_2/Φ_1 of the off frame; auto does so with 2048 VPLs (the previous bounce holds 1366, more
+  // than vpl_sample.bounce_sources 64), not with 64 (43) nor with bounce_visibility ism.
+  const Scene scene = loadSceneFile(shippedScene("integrating_sphere.json"));
+  auto bounceFlux = [&](int count, const std::string& tail, const std::string& bounceVisibility) {
+    Renderer renderer(scene, makeSettings(scene, {16, 16}, {"vpl_sample.count=" + std::to_string(count),
+                                                            "vpl_sample.bounces=2", "vpl_gather.visibility=none",
+                                                            "vpl_sample.tail=" + tail,
+                                                            "vpl_sample.bounce_visibility=" + bounceVisibility}));
+    renderer.render(scene.camera, 0, 0.0);
+    const std::vector<int> counts = manylight::vplCountsPerBounce(count, 2);
+    const std::vector<gpu::VplGpu> vpls = readVpls(renderer, count);
+    glm::dvec2 flux(0.0);
+    for (int i = 0; i < count; ++i) flux[i < counts[0] ? 0 : 1] += double(vpls[size_t(i)].flux.x);
+    return flux;
+  };
+  for (const std::string visibility : {"exact", "ism"})
+    for (int count : {64, 2048}) {
+      const glm::dvec2 off = bounceFlux(count, "off", visibility), on = bounceFlux(count, "on", visibility),
+                       automatic = bounceFlux(count, "auto", visibility);
+      const double r = off.y / off.x;
+      std::printf("bounce_visibility %s, %d VPLs: r = %.4f, bounce 2 off %.5f on %.5f auto %.5f W\n", visibility.c_str(),
+                  count, r, off.y, on.y, automatic.y);
+      EXPECT_EQ(on.x, off.x);
+      EXPECT_NEAR(on.y / (off.y / (1.0 - r)), 1.0, 1e-4);
+      const bool applies = count == 2048 && visibility == "exact";
+      EXPECT_EQ(automatic.y, applies ? on.y : off.y) << visibility << ", " << count << " VPLs";
+    }
+}
+
 TEST_F(VplPassesGpu, ShadingNormalsIntoTheSurfaceDoNotShadowIt) {
   // A floor and a wall facing it, the spot on the wall; nothing occludes anything, so exact visibility must give
   // what no visibility gives. The floor's vertex normals lean toward the wall and away from the camera, so the

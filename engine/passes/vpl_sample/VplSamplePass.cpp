@@ -80,8 +80,9 @@ void VplSamplePass::registerSettings(PropertyRegistry& r) {
   r.addInt("vpl_sample.seed", 1, 0, 2147483647, "", "seed of the sample pattern's rotation (deterministic)");
   r.addEnum("vpl_sample.tail", "auto", {"auto", "on", "off"},
             "on: the last bounce's VPLs also carry every later bounce: their flux × 1/(1 − r), r per channel the flux "
-            "ratio of the last two bounces (needs vpl_sample.bounces ≥ 2); auto: on unless vpl_sample.bounce_visibility "
-            "is ism (imperfect bounce RSMs overcount each bounce's flux, and the tail would multiply it)");
+            "ratio of the last two bounces (needs vpl_sample.bounces ≥ 2); auto: on where the previous bounce holds at "
+            "least vpl_sample.bounce_sources VPLs (else r is as noisy as its few sources) and "
+            "vpl_sample.bounce_visibility is not ism (imperfect bounce RSMs overcount each bounce's flux)");
   r.addFloat("vpl_sample.tail_max_ratio", 0.95, 0.0, 0.99, "",
              "vpl_sample.tail: the bounce-to-bounce flux ratio r is clamped to at most this (the tail to 1/(1 − r))");
   r.addEnum("vpl_sample.temporal", "coherent", {"coherent", "stable", "random"},
@@ -531,14 +532,20 @@ void VplSamplePass::execute(const FrameContext& c) {
     shared = continuePaths(previousFirst, previousCount, shared, counts[size_t(b)], first, b + 1, b + 1);
   }
   const std::string tail = c.settings.getEnum("vpl_sample.tail");
-  if (tail == "on" || (tail == "auto" && bounceVisibility != "ism")) applyTail(counts, c);
+  if (tail != "off") applyTail(counts, tail == "auto", c);
 }
 
-void VplSamplePass::applyTail(const std::vector<int>& counts, const FrameContext& c) {
+void VplSamplePass::applyTail(const std::vector<int>& counts, bool automatic, const FrameContext& c) {
   // The last bounce with VPLs, and the one before it (both must have some).
   int last = int(counts.size()) - 1;
   while (last >= 1 && counts[size_t(last)] == 0) --last;
   if (last < 1 || counts[size_t(last - 1)] == 0) return;
+  // auto: only where the ratio is worth trusting. Imperfect bounce RSMs overcount each bounce's flux; and a last
+  // bounce continued from fewer VPLs than vpl_sample.bounce_sources has a ratio as noisy as those few sources (and
+  // few VPLs of its own, which the tail would turn into spikes).
+  if (automatic && (c.settings.getEnum("vpl_sample.bounce_visibility") == "ism" ||
+                    counts[size_t(last - 1)] < c.settings.getInt("vpl_sample.bounce_sources")))
+    return;
   int first = 0;
   for (int b = 0; b < last - 1; ++b) first += counts[size_t(b)];
   c.resources.getBuffer("vpl_sample.vpls").bindStorage(ML_BINDING_VPLS);

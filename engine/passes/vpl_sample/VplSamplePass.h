@@ -63,8 +63,9 @@ class VplSamplePass final : public Pass {
   void buildBouncePoints(const FrameContext& c, int pointsPerSource, int sources);
   // Scenes with a medium: the random walks (CPU, MediaWalk.h) uploaded after the surface VPLs.
   void walkMedium(const FrameContext& c);
-  // vpl_sample.tail: the last bounce's flux × 1/(1 − r) (tail.comp); counts as vplCountsPerBounce.
-  void applyTail(const std::vector<int>& counts, const FrameContext& c);
+  // vpl_sample.tail: the last bounce's flux × 1/(1 − r) (tail.comp); counts as vplCountsPerBounce; automatic: auto's
+  // conditions.
+  void applyTail(const std::vector<int>& counts, bool automatic, const FrameContext& c);
   static void bindBounceTransmittance(const FrameContext& c, gl::Program& program);
 
   gl::Program mWeights, mPyramid, mSample, mTail, mBounceRsm, mBouncePoints, mBounceMicro, mBounceMicroResolve;
