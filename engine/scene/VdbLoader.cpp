@@ -196,7 +196,10 @@ extern "C" void __sanitizer_set_death_callback(void (*)(void)) __attribute__((we
 // than the time limit, the file is refused with one message. The child runs OpenVDB's parallel parts in a one-thread
 // TBB arena (no worker threads are inherited through fork) and leaves with _exit (no destructors of the parent's
 // state run twice).
-DensityGrid readInChild(const VdbSource& s) {
+// retryOnTimeout: a child forked while another thread of the parent held a lock (the GL driver's, the sanitizer's)
+// can wait on it for ever — seen once in CI's sanitizer run, on a test's 2 KB grid that reads in milliseconds. A
+// child that times out is killed and the file read once more in a new one before it is refused.
+DensityGrid readInChild(const VdbSource& s, bool retryOnTimeout = true) {
   auto refuse = [&](const std::string& why) -> void {
     throw InputError(s.sceneFile, s.jsonPath + "/vdb",
                      s.file.string() + " is not an OpenVDB file manylights can read (" + why + ")");
@@ -295,6 +298,7 @@ DensityGrid readInChild(const VdbSource& s) {
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
+  if (timedOut && retryOnTimeout) return readInChild(s, false);
   if (timedOut) refuse("reading it took longer than " + std::to_string(int(s.timeLimitSeconds)) + " s");
   if (tooLarge)
     refuse("reading it needed more than " + std::to_string(memoryLimit >> 20) + " MiB of memory for a " +
